@@ -18,3 +18,13 @@ grep -E "tests passed|tests failed|Failed|\*\*\*" "$out/ctest.log" | tail -30
 for b in benchmark_bd benchmark_pair_forces benchmark_pse benchmark_lubrication benchmark_dpstokes; do
   [ -x "build-gpu/examples/$b" ] && timeout 150 "build-gpu/examples/$b" 2>/dev/null | tee "$out/$b.json"
 done
+# The PSE table of issue #3: volume fractions 0.01 and 0.4 beside the default 0.1, the tighter
+# tolerance, and the splitting sweep at N = 2e6 that calibrates the real/wave cost constants.
+pse=build-gpu/examples/benchmark_pse
+if [ -x "$pse" ]; then
+  for phi in 0.01 0.4; do timeout 100 "$pse" --phi "$phi" 2>/dev/null | tee -a "$out/benchmark_pse_phi.json"; done
+  timeout 120 "$pse" --tolerance 1e-4 --max-n 1000000 2>/dev/null | tee "$out/benchmark_pse_tol1e-4.json"
+  for xi in 0.3 0.4 0.5; do
+    timeout 60 "$pse" --xi "$xi" --min-n 2000000 --max-n 2000000 --max-reference-n 0 2>/dev/null | tee -a "$out/benchmark_pse_xi.json"
+  done
+fi
