@@ -628,3 +628,30 @@ TEST(PSEMobility, SampleIsTheSumOfItsPartsAndReproducible) {
     EXPECT_NEAR(t[i].z, w[i].z + r[i].z, 1e-6 * (std::fabs(w[i].z) + std::fabs(r[i].z)));
   }
 }
+
+// applyWithNoise (one wave-space pass for M·F and the wave-space noise) is apply + c·sample of the
+// same (seed, step), to rounding: the fused pass changes the work, not the result.
+TEST(PSEMobility, ApplyWithNoiseIsTheProductPlusTheScaledSample) {
+  SmallPeriodicSystem s(Box::periodic(8, 9, real(7.5)).sheared(real(0.3)));
+  const int n = s.particles.size();
+  std::vector<Real3> f(n);
+  for (int i = 0; i < n; ++i) f[i] = {real(std::sin(1.0 + i)), real(std::cos(2.0 * i)), real(0.3 - 0.1 * i)};
+  DeviceBuffer<Real3> forces(f), fused, product, sample;
+  const real c = real(2.5);
+  s.mobility.applyWithNoise(forces, nullptr, c, 9, 4, fused, nullptr);
+  s.mobility.apply(forces, nullptr, product, nullptr);
+  s.mobility.sampleSqrtMobility(9, 4, sample, nullptr);
+  const std::vector<Real3> u = fused.toHost(), m = product.toHost(), w = sample.toHost();
+  const double eps = 64 * std::numeric_limits<real>::epsilon();
+  const auto at = [](const Real3& v, int d) { return double(d == 0 ? v.x : d == 1 ? v.y : v.z); };
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) {
+      const double want = at(m[i], d) + c * at(w[i], d);
+      const double scale = std::fabs(at(m[i], d)) + c * std::fabs(at(w[i], d));
+      EXPECT_NEAR(at(u[i], d), want, eps * scale) << "particle " << i << " component " << d;
+    }
+  // zero amplitude is apply()
+  s.mobility.applyWithNoise(forces, nullptr, 0, 9, 4, fused, nullptr);
+  const std::vector<Real3> u0 = fused.toHost();
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(u0[i].x, m[i].x, eps * std::fabs(m[i].x)) << i;
+}

@@ -8,28 +8,26 @@
 namespace stokesian {
 
 namespace {
-// r += dt (u∞ + U + kT drift) + sqrt(2 kT dt) noise, then wrap into `box` (the box at the end of
-// the step); orientations likewise from Ω and the angular noise when `rotation`.
+// r += dt (u∞ + U + kT drift), U = M F + sqrt(2 kT / dt) M^{1/2} W from applyWithNoise, then wrap
+// into `box` (the box at the end of the step); orientations likewise from Ω when `rotation`.
 void eulerMaruyamaHydrodynamicStep(ParticleData& particles, const SimulationState& start, const Box& box,
-                                   int strainShift, const Real3* noise, const Real3* drift, const Real3* angularNoise,
-                                   bool rotation) {
+                                   int strainShift, const Real3* drift, bool rotation) {
   Real3* r = particles.positions().data();
   Int3* image = particles.images().data();
   const Real3* velocity = particles.velocities().data();
   const Real3* angularVelocity = particles.angularVelocities().data();
   Quaternion* orientation = particles.orientations().data();
   const real dt = start.timeStep, kT = start.temperature, shearRate = start.shearRate;
-  const real amplitude = sqrt(2 * kT * dt);
   parallelFor(particles.size(), SK_LAMBDA(int i) {
     const Real3 ri = r[i];
     Real3 u = Real3{shearRate * ri.y, 0, 0} + velocity[i];
     if (drift) u += kT * drift[i];
     Int3 n = image[i];
     n.x += strainShift * n.y;
-    r[i] = box.wrap(ri + dt * u + amplitude * noise[i], n);
+    r[i] = box.wrap(ri + dt * u, n);
     image[i] = n;
     if (rotation) {
-      const Real3 phi = dt * (Real3{0, 0, -shearRate / 2} + angularVelocity[i]) + amplitude * angularNoise[i];
+      const Real3 phi = dt * (Real3{0, 0, -shearRate / 2} + angularVelocity[i]);
       orientation[i] = normalized(rotationQuaternion(phi) * orientation[i]);
     }
   }, particles.system().stream());
@@ -41,8 +39,6 @@ BrownianHydrodynamics::BrownianHydrodynamics(ParticleData& particles, std::share
     : Integrator(particles, initialStateOf(parameters)), mobility_(std::move(mobility)) {
   require(mobility_ != nullptr, "BrownianHydrodynamics: null mobility");
   mobility_->setConfiguration(particles, state());  // validates the box for the solver now
-  noise_.resize(particles.size());
-  if (mobility_->hasTorques()) angularNoise_.resize(particles.size());
   if (mobility_->hasDivergence()) drift_.resize(particles.size());
 }
 
@@ -52,23 +48,17 @@ void BrownianHydrodynamics::forwardTime() {
   const bool rotation = mobility_->hasTorques();
   computeInteractions(ComputeForces);
   mobility_->setConfiguration(p, start);
-  mobility_->apply(p.forces(), rotation ? &p.torques() : nullptr, p.velocities(),
-                   rotation ? &p.angularVelocities() : nullptr);
-  if (start.temperature > 0) {
-    mobility_->sampleSqrtMobility(p.system().seed(), std::uint64_t(start.step), noise_,
-                                  rotation ? &angularNoise_ : nullptr);
-  } else {
-    noise_.fillZero(p.system().stream());
-    angularNoise_.fillZero(p.system().stream());
-  }
+  const real noiseAmplitude = start.temperature > 0 ? sqrt(2 * start.temperature / start.timeStep) : real(0);
+  mobility_->applyWithNoise(p.forces(), rotation ? &p.torques() : nullptr, noiseAmplitude, p.system().seed(),
+                            std::uint64_t(start.step), p.velocities(), rotation ? &p.angularVelocities() : nullptr);
   if (mobility_->hasDivergence()) {
     drift_.fillZero(p.system().stream());
     mobility_->addDivergence(p.system().seed(), std::uint64_t(start.step), drift_);
   }
   int strainShift = 0;
   const Box end = boxAfterStep(strainShift);
-  eulerMaruyamaHydrodynamicStep(p, start, end, strainShift, noise_.data(),
-                                mobility_->hasDivergence() ? drift_.data() : nullptr, angularNoise_.data(), rotation);
+  eulerMaruyamaHydrodynamicStep(p, start, end, strainShift, mobility_->hasDivergence() ? drift_.data() : nullptr,
+                                rotation);
   completeStep(end);
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Euler–Maruyama Brownian dynamics with hydrodynamic interactions, over any Mobility:
 //   dr = [u∞(r) + M F + kT ∇·M] dt + sqrt(2 kT dt) M^{1/2} W,
+// with M F + sqrt(2 kT/dt) M^{1/2} W from one Mobility::applyWithNoise call,
 // (and the rotational analogue for solvers with torques), where M^{1/2} W is the solver's sample of
 // covariance M (Mobility.h's unit-scaling convention) and ∇·M its divergence (zero for RPY in
 // free space and in periodic boxes). Midpoint/trapezoidal schemes for solvers with a
@@ -28,7 +29,7 @@ class BrownianHydrodynamics : public Integrator {
 
  private:
   std::shared_ptr<Mobility> mobility_;
-  DeviceBuffer<Real3> noise_, angularNoise_, drift_;
+  DeviceBuffer<Real3> drift_;
 };
 
 }  // namespace stokesian

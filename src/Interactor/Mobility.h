@@ -8,6 +8,9 @@
 //    scaling; the integrator multiplies by sqrt(2 kT / dt) to get a Brownian velocity;
 //  * divergence() returns ∇·M (no kT); zero where it vanishes (periodic or free-space RPY);
 //  * arrays are ParticleData's, in storage order; all work is queued on the System stream.
+//  * applyWithNoise() is M·F + c M^{1/2}W in one call, the product of a Brownian step, so that a
+//    solver can share work between the two (PSE does both wave-space parts in one grid pass);
+//    the default composes apply() and sampleSqrtMobility() and gives exactly their sum.
 // A call sequence per step: setConfiguration(), then any number of apply/sample/divergence.
 #include <cstdint>
 #include <string>
@@ -29,7 +32,10 @@ struct MobilityReport {
 
 class Mobility {
  public:
+  Mobility() = default;
   virtual ~Mobility() = default;
+  Mobility(Mobility&&) = default;
+  Mobility& operator=(Mobility&&) = default;
   virtual std::string name() const = 0;
   virtual bool hasTorques() const = 0;
   // Takes the current positions and radii of `particles` and the box and viscosity of `state`.
@@ -40,10 +46,21 @@ class Mobility {
   // A sample with covariance M, drawn from Philox keyed on (seed, step).
   virtual void sampleSqrtMobility(std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& velocities,
                                   DeviceBuffer<Real3>* angularVelocities) = 0;
+  // velocities = M·forces + noiseAmplitude · (the sample sampleSqrtMobility(seed, step) draws), and
+  // the angular velocities likewise when hasTorques(); noiseAmplitude = 0 is apply().
+  virtual void applyWithNoise(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>* torques,
+                              real noiseAmplitude, std::uint64_t seed, std::uint64_t step,
+                              DeviceBuffer<Real3>& velocities, DeviceBuffer<Real3>* angularVelocities);
   // Adds ∇·M to `drift`; the default is for solvers where it vanishes.
   virtual bool hasDivergence() const { return false; }
   virtual void addDivergence(std::uint64_t /*seed*/, std::uint64_t /*step*/, DeviceBuffer<Real3>& /*drift*/) {}
   virtual MobilityReport report() const = 0;
+
+ protected:
+  ParticleData* particles_ = nullptr;  // set by setConfiguration
+
+ private:
+  DeviceBuffer<Real3> noise_, angularNoise_;  // the default applyWithNoise's sample
 };
 
 }  // namespace stokesian

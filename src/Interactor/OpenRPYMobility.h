@@ -33,7 +33,6 @@ class OpenRPYMobility : public Mobility {
 
  private:
   Parameters parameters_;
-  ParticleData* particles_ = nullptr;
   DirectRPY rpy_;
   std::unique_ptr<LanczosSqrt> lanczos_;
   DeviceBuffer<Real3> noise_;

@@ -135,17 +135,43 @@ struct RealSpaceKernel {
   }
 };
 
-// Û(K) = sinc²(Ka) (1 + K²/4ξ²) e^{-(1-η_SE)K²/4ξ²} (I - K̂K̂) F̂(K) / (η K² N_g)   (Eq. (9), guide §5.2)
-// on the R2C half spectrum of 3 grids; K = 0 and the Nyquist planes of even sizes are zeroed
-// (their K and -K differ, so they would break the Hermitian symmetry; |K| ≥ k_cut there).
-// With root set: √(sinc²(Ka) (1 + K²/4ξ²) e^{-(1-η_SE)K²/4ξ²} / K²) (I - K̂K̂) × scale instead (the
-// Brownian wave-space sample; the projector is idempotent, its own square root).
+// One multiplier per mode of the R2C half spectrum of 3 grids (Eq. (9), guide §5.2), with
+// B(K) = sinc²(Ka) (1 + K²/4ξ²) e^{-(1-η_SE)K²/4ξ²} / (η K²) and the projector P = I - K̂K̂:
+//     Û(K) = P [ forceScale B(K) F̂(K)  +  noiseScale √B(K) ŵ(K) ]
+// forceScale = 1/N_g (M·F: neither FFT normalised, J carries h³); 0 leaves the spectrum unread.
+// noiseScale = c/(N_g h^{3/2}) (c the caller's amplitude; the header derives 1/(N_g h^{3/2})) for
+// the wave-space Brownian sample, ŵ the DFT of a real white-noise field drawn here, per mode: ŵ(K)
+// = √(N_g/2) (g₁ + i g₂) per component, g ~ N(0, 1) from Philox RandomPurpose::PSEWaveNoise keyed
+// on the mode. Those are exactly the statistics of D w, w ~ N(0, I) on the grid, given the
+// Hermitian symmetry ŵ(-K) = conj ŵ(K): modes of the kx = 0 plane come in pairs (0, j, k) ↔
+// (0, -j, -k), both stored, so each pair is drawn once (keyed on the smaller index, the other gets
+// the conjugate); the self-conjugate modes (K = 0 and the Nyquist planes) are zeroed anyway. The
+// C2R input is then an exact Hermitian spectrum on both backends. P is linear and idempotent, so
+// one projection serves both terms. K = 0 and the Nyquist planes of even sizes are zeroed (their K
+// and -K differ; |K| ≥ k_cut there).
 struct WaveMultiply {
   Complex<real>* s;
   int nx, ny, nz, nxh, modes;
   real b1x, b1y, b2y, b3z;  // 2π × reciprocal vectors: K = k1 b1 + k2 b2 + k3 b3
-  real a, inverse4xi2, oneMinusEta, scale;
-  bool root;
+  real a, inverse4xi2, oneMinusEta, inverseViscosity;
+  real forceScale, noiseScale;
+  std::uint64_t seed, step;
+
+  // ŵ at mode (0 or i, j, k) = m, per the comment above (already times √(N_g/2)/√(N_g/2): unit
+  // variance per real and imaginary part; noiseScale carries the rest).
+  SK_HD void whiteNoise(int m, int i, int j, int k, Complex<real>& X, Complex<real>& Y, Complex<real>& Z) const {
+    int key = m;
+    real sign = 1;
+    if (i == 0) {
+      const int partner = ((nz - k) % nz * ny + (ny - j) % ny) * nxh;
+      if (partner < m) key = partner, sign = -1;
+    }
+    Philox rng(seed, step, std::uint32_t(key), RandomPurpose::PSEWaveNoise);
+    const Real4 g = rng.normal4(), h = rng.normal4();
+    X = {g.x, sign * g.y};
+    Y = {g.z, sign * g.w};
+    Z = {h.x, sign * h.y};
+  }
 
   SK_HD void operator()(int m) const {
     const int i = m % nxh, rest = m / nxh, j = rest % ny, k = rest / ny;
@@ -163,27 +189,24 @@ struct WaveMultiply {
     const real Kx = real(k1) * b1x, Ky = real(k1) * b1y + real(k2) * b2y, Kz = real(k3) * b3z;
     const real K2 = Kx * Kx + Ky * Ky + Kz * Kz;
     const real ka = sqrt(K2) * a, sinc = sin(ka) / ka, q = K2 * inverse4xi2;
-    const real B = root ? sqrt(sinc * sinc * (1 + q) * exp(-oneMinusEta * q) / K2) * scale
-                        : sinc * sinc * (1 + q) * exp(-oneMinusEta * q) * scale / K2;
-    const Complex<real> X = *vx, Y = *vy, Z = *vz;
+    const real B = sinc * sinc * (1 + q) * exp(-oneMinusEta * q) * inverseViscosity / K2;
+    Complex<real> X{0, 0}, Y{0, 0}, Z{0, 0};
+    if (forceScale != 0) {
+      const real c = forceScale * B;
+      X = {c * vx->re, c * vx->im}, Y = {c * vy->re, c * vy->im}, Z = {c * vz->re, c * vz->im};
+    }
+    if (noiseScale != 0) {
+      Complex<real> wx, wy, wz;
+      whiteNoise(m, i, j, k, wx, wy, wz);
+      const real c = noiseScale * sqrt(B);
+      X = {X.re + c * wx.re, X.im + c * wx.im};
+      Y = {Y.re + c * wy.re, Y.im + c * wy.im};
+      Z = {Z.re + c * wz.re, Z.im + c * wz.im};
+    }
     const real pr = (Kx * X.re + Ky * Y.re + Kz * Z.re) / K2, pi_ = (Kx * X.im + Ky * Y.im + Kz * Z.im) / K2;
-    *vx = {B * (X.re - Kx * pr), B * (X.im - Kx * pi_)};
-    *vy = {B * (Y.re - Ky * pr), B * (Y.im - Ky * pi_)};
-    *vz = {B * (Z.re - Kz * pr), B * (Z.im - Kz * pi_)};
-  }
-};
-
-// Real white noise on the 3 grids: N(0, 1) per node and component, keyed on the grid point.
-struct GridWhiteNoise {
-  std::uint64_t seed, step;
-  int points;
-  real* g;
-  SK_HD void operator()(int p) const {
-    Philox rng(seed, step, std::uint32_t(p), RandomPurpose::PSEWaveNoise);
-    const Real4 n = rng.normal4();
-    g[p] = n.x;
-    g[points + p] = n.y;
-    g[2 * points + p] = n.z;
+    *vx = {X.re - Kx * pr, X.im - Kx * pi_};
+    *vy = {Y.re - Ky * pr, Y.im - Ky * pi_};
+    *vz = {Z.re - Kz * pr, Z.im - Kz * pi_};
   }
 };
 
@@ -200,11 +223,6 @@ struct ParticleNoise {
   }
 };
 
-struct AddInto {
-  Real3* u;
-  const Real3* v;
-  SK_HD void operator()(int i) const { u[i] = u[i] + v[i]; }
-};
 
 }  // namespace
 
@@ -481,10 +499,8 @@ void PSEMobility::setConfiguration(ParticleData& particles, const SimulationStat
 
 void PSEMobility::applyRealSpace(const DeviceBuffer<Real3>& forces, DeviceBuffer<Real3>& velocities) {
   require(configured_, "PSEMobility::applyRealSpace before setConfiguration");
-  ParticleData& p = *particles_;
-  require(int(forces.size()) == p.size(), "PSEMobility: ", forces.size(), " forces for ", p.size(), " particles");
-  require(&forces != &velocities, "PSEMobility: velocities must not be the forces array");
-  velocities.resize(p.size());
+  checkForces(forces, velocities);
+  velocities.resize(particles_->size());
   realSpace(forces.data(), velocities.data(), false);
 }
 
@@ -514,32 +530,30 @@ TensorKernel<GaussianKernel> PSEMobility::spreadingKernel() const {
 
 void PSEMobility::applyWaveSpace(const DeviceBuffer<Real3>& forces, DeviceBuffer<Real3>& velocities) {
   require(configured_, "PSEMobility::applyWaveSpace before setConfiguration");
+  checkForces(forces, velocities);
+  waveSpace(forces.data(), 0, 0, 0, velocities);
+}
+
+void PSEMobility::waveSpace(const Real3* forces, real noiseAmplitude, std::uint64_t seed, std::uint64_t step,
+                            DeviceBuffer<Real3>& velocities) {
   ParticleData& p = *particles_;
-  require(int(forces.size()) == p.size(), "PSEMobility: ", forces.size(), " forces for ", p.size(), " particles");
-  require(&forces != &velocities, "PSEMobility: velocities must not be the forces array");
   velocities.resize(p.size());
   const Stream& stream = p.system().stream();
   const Grid grid(box_, chosen_.grid);
   const TensorKernel<GaussianKernel> kernel = spreadingKernel();
-  grid_.fillZero(stream);
-  spread(grid, kernel, p.positions().data(), forces.data(), p.size(), grid_.data(), stream);
-  forwardPlan_->forward(grid_.data(), spectrum_.data());
-  multiplySpectrum(false);
-  inversePlan_->inverse(spectrum_.data(), grid_.data());
-  interpolate(grid, kernel, grid_.data(), p.positions().data(), p.size(), velocities.data(), stream);
-}
-
-void PSEMobility::multiplySpectrum(bool root) {
-  const Stream& stream = particles_->system().stream();
+  if (forces) {
+    grid_.fillZero(stream);
+    spread(grid, kernel, p.positions().data(), forces, p.size(), grid_.data(), stream);
+    forwardPlan_->forward(grid_.data(), spectrum_.data());
+  }
   const Int3 n = chosen_.grid;
   const Real3 L = box_.lengths();
   const double twoPi = 2 * pi, xi = chosen_.xi;
   const int nxh = n.x / 2 + 1, modes = nxh * n.y * n.z;
   const double points = double(n.x) * n.y * n.z;
-  // M·F: B/(η N_g) (neither FFT normalised, J carries h³). Sample: √(B/η) / (N_g h^{3/2}) (header).
   const double cell = double(L.x) * L.y * L.z / points;  // h³
-  const double scale = root ? 1 / (std::sqrt(double(viscosity_)) * points * std::sqrt(cell))
-                            : 1 / (double(viscosity_) * points);
+  // ŵ of WaveMultiply has unit variance per real and imaginary part, D w has N_g/2: √(N_g/2).
+  const double noiseScale = double(noiseAmplitude) * std::sqrt(points / 2) / (points * std::sqrt(cell));
   const WaveMultiply multiply{spectrum_.data(),
                               n.x,
                               n.y,
@@ -553,31 +567,48 @@ void PSEMobility::multiplySpectrum(bool root) {
                               real(chosen_.radius),
                               real(1 / (4 * xi * xi)),
                               real(1 - chosen_.etaSE),
-                              real(scale),
-                              root};
+                              real(1 / double(viscosity_)),
+                              forces ? real(1 / points) : real(0),
+                              real(noiseScale),
+                              seed,
+                              step};
   parallelFor(modes, multiply, stream);
+  inversePlan_->inverse(spectrum_.data(), grid_.data());
+  interpolate(grid, kernel, grid_.data(), p.positions().data(), p.size(), velocities.data(), stream);
+}
+
+void PSEMobility::checkForces(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>& velocities) const {
+  require(int(forces.size()) == particles_->size(), "PSEMobility: ", forces.size(), " forces for ",
+          particles_->size(), " particles");
+  require(&forces != &velocities, "PSEMobility: velocities must not be the forces array");
 }
 
 void PSEMobility::apply(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>*, DeviceBuffer<Real3>& velocities,
                         DeviceBuffer<Real3>*) {
   require(configured_, "PSEMobility::apply before setConfiguration");
-  applyWaveSpace(forces, velocities);
+  checkForces(forces, velocities);
+  waveSpace(forces.data(), 0, 0, 0, velocities);
   realSpace(forces.data(), velocities.data(), true);
+}
+
+void PSEMobility::applyWithNoise(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>*, real noiseAmplitude,
+                                 std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& velocities,
+                                 DeviceBuffer<Real3>*) {
+  require(configured_, "PSEMobility::applyWithNoise before setConfiguration");
+  checkForces(forces, velocities);
+  require(&velocities != &scratch_ && &velocities != &noise_, "PSEMobility: bad output buffer");
+  // M^(w) F + c √M^(w) w in one grid pass, then M^(r) F and c √M^(r) W.
+  waveSpace(forces.data(), noiseAmplitude, seed, step, velocities);
+  realSpace(forces.data(), velocities.data(), true);
+  if (noiseAmplitude == 0) return;
+  sampleRealSpace(seed, step, scratch_);
+  algorithms::addScaled(velocities.data(), scratch_.data(), noiseAmplitude, particles_->size(),
+                        particles_->system().stream());
 }
 
 void PSEMobility::sampleWaveSpace(std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& velocities) {
   require(configured_, "PSEMobility::sampleWaveSpace before setConfiguration");
-  ParticleData& p = *particles_;
-  velocities.resize(p.size());
-  const Stream& stream = p.system().stream();
-  const Grid grid(box_, chosen_.grid);
-  const TensorKernel<GaussianKernel> kernel = spreadingKernel();
-  const int points = grid.points();
-  parallelFor(points, GridWhiteNoise{seed, step, points, grid_.data()}, stream);
-  forwardPlan_->forward(grid_.data(), spectrum_.data());
-  multiplySpectrum(true);
-  inversePlan_->inverse(spectrum_.data(), grid_.data());
-  interpolate(grid, kernel, grid_.data(), p.positions().data(), p.size(), velocities.data(), stream);
+  waveSpace(nullptr, 1, seed, step, velocities);
 }
 
 void PSEMobility::sampleRealSpace(std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& velocities) {
@@ -611,7 +642,7 @@ void PSEMobility::sampleSqrtMobility(std::uint64_t seed, std::uint64_t step, Dev
   sampleWaveSpace(seed, step, scratch_);
   sampleRealSpace(seed, step, velocities);
   ParticleData& p = *particles_;
-  parallelFor(p.size(), AddInto{velocities.data(), scratch_.data()}, p.system().stream());
+  algorithms::addScaled(velocities.data(), scratch_.data(), real(1), p.size(), p.system().stream());
 }
 
 }  // namespace stokesian

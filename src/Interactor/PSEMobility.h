@@ -39,28 +39,29 @@
 // ~12 flops with scattered/atomic access) are operation-count ESTIMATES, relative, to be
 // calibrated on the GPU by timing applyRealSpace and applyWaveSpace. Only their ratio matters. The
 // real-space term does not count the skin. What is minimised is the cost of the workload
-// realProductsPerWaveProduct · cost_real + cost_wave: a BD step (BrownianHydrodynamics) does one M·F
-// (one real-space and one wave-space product) and one Brownian sample (one wave-space noise
-// product and ~4-5 Lanczos iterations of the real-space product at tolerance 1e-3), so the default
-// 3 = (1 + 5)/2; set 1 for pure M·F use. An explicit ξ (Parameters::xi > 0) overrides and must fit
+// realProductsPerWaveProduct · cost_real + cost_wave: a BD step (BrownianHydrodynamics, through
+// applyWithNoise) does one wave-space pass (M·F and the wave-space noise together) and 1 + ~4-5
+// real-space products (M·F and the Lanczos iterations of the real-space sample at tolerance 1e-3),
+// so the default 5; set 1 for pure M·F use. An explicit ξ (Parameters::xi > 0) overrides and must fit
 // (InvalidArgument otherwise). The chosen values and the cost terms are logged (info) and
 // available from chosen() (costReal, costWave are filled for explicit ξ too).
 //
 // Brownian sample (Sec. II B/III, guide): sampleSqrtMobility() = sampleWaveSpace() + sampleRealSpace(),
 // two independent Gaussian vectors of covariances M^(w) and M^(r), so the sum has covariance M
 // (exactly that of the operator apply() implements, up to the Lanczos tolerance on the real part):
-//  * wave space, fluctuating-hydrodynamics style: a real white-noise field w (3 grids, N(0,1) per
-//    node and component, Philox RandomPurpose::PSEWaveNoise keyed on (seed, step, grid point)) is
-//    R2C transformed (ŵ = D w, D the unnormalised DFT, D^H D = N_g), multiplied by
-//    √b(K) (I - K̂K̂) / (N_g h^{3/2}), b(K) = sinc²(Ka)(1 + K²/4ξ²) e^{-(1-η_SE)K²/4ξ²} / (η K²)
-//    (the M·F multiplier without its 1/N_g, square-rooted; I - K̂K̂ is a projector, its own root),
-//    C2R transformed and interpolated with J = h³ Sᵀ. Drawing the noise in real space makes its
-//    spectrum Hermitian by construction (the kx = 0 and kx = nx/2 planes of the half-complex layout
-//    need no special treatment) and the multiplier is real and even in K, so the C2R input is an
-//    exact Hermitian spectrum; K = 0 and the Nyquist planes are zeroed as in M·F.
+//  * wave space, fluctuating-hydrodynamics style: the DFT ŵ = D w of a real white-noise field w
+//    (3 grids, N(0,1) per node and component; D unnormalised, D^H D = N_g) is drawn directly in
+//    Fourier space, mode by mode from Philox RandomPurpose::PSEWaveNoise keyed on the mode, with
+//    the statistics and the Hermitian symmetry of D w (the pairs of the kx = 0 plane drawn once;
+//    the .cu), multiplied by √b(K) (I - K̂K̂) / (N_g h^{3/2}), b(K) = sinc²(Ka)(1 + K²/4ξ²)
+//    e^{-(1-η_SE)K²/4ξ²} / (η K²) (the M·F multiplier without its 1/N_g, square-rooted; I - K̂K̂ is
+//    a projector, its own root), C2R transformed and interpolated with J = h³ Sᵀ; K = 0 and the
+//    Nyquist planes are zeroed as in M·F.
 //    Covariance: with u = c J D^H √B D w, <u uᵀ> = c² N_g J D^H B D Jᵀ, while apply() is
 //    M^(w) = J D^H (B/N_g) D S = J D^H B D Jᵀ / (h³ N_g); hence c = 1/(N_g h^{3/2}).
-//    Cost: one R2C + one C2R of 3 grids and one interpolation (no spreading), no iteration.
+//    Cost: one C2R of 3 grids and one interpolation (no spreading, no forward FFT), no iteration;
+//    in applyWithNoise (a BD step) nothing at all beyond M·F: the noise is added to the force
+//    spectrum, and one C2R and one interpolation give M^(w) F + c √M^(w) w together.
 //  * real space: √(M^(r)) W by LanczosSqrt (utils/Lanczos.h) with the real-space product as the
 //    matvec, W ~ N(0, I_3N) from Philox RandomPurpose::MobilityNoise keyed on (seed, step, particle
 //    id); Lanczos tolerance = the PSE tolerance (at least 20 ε of `real`), at most
@@ -88,7 +89,7 @@ class PSEMobility : public Mobility {
     double xi = 0;            // Ewald splitting parameter ξ (1/length); 0: minimum of the cost model (above)
     real skin = -1;           // neighbour-list skin; < 0: min(0.4a, room left by r_c in half the box)
     int maxLanczosIterations = 100;  // of the real-space Brownian sample
-    double realProductsPerWaveProduct = 3;  // workload weight of the automatic ξ (see above), > 0
+    double realProductsPerWaveProduct = 5;  // workload weight of the automatic ξ (see above), > 0
   };
   // What setConfiguration chose (for logs, tests, benchmarks).
   struct Chosen {
@@ -120,6 +121,10 @@ class PSEMobility : public Mobility {
   // A sample of covariance M: sampleWaveSpace + sampleRealSpace (see above).
   void sampleSqrtMobility(std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& velocities,
                           DeviceBuffer<Real3>* angularVelocities) override;
+  // M F + c √M W (Mobility.h) with the two wave-space parts in one grid pass (above).
+  void applyWithNoise(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>* torques, real noiseAmplitude,
+                      std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& velocities,
+                      DeviceBuffer<Real3>* angularVelocities) override;
   MobilityReport report() const override { return report_; }
 
   const Parameters& parameters() const { return parameters_; }
@@ -158,14 +163,14 @@ class PSEMobility : public Mobility {
   // rules above; N from particles_). Returns why it failed (empty on success).
   std::string parametersAt(double xi, double skin, const Box& box, double a, Chosen& c) const;
   void realSpace(const Real3* forces, Real3* velocities, bool add);
-  // Spectrum of the 3 grids in spectrum_ times the M·F multiplier (root = false) or its square root
-  // times 1/(N_g h^{3/2}) (root = true).
-  void multiplySpectrum(bool root);
+  // velocities = M^(w) forces (forces may be null: no force term) + noiseAmplitude √M^(w) w(seed, step).
+  void waveSpace(const Real3* forces, real noiseAmplitude, std::uint64_t seed, std::uint64_t step,
+                 DeviceBuffer<Real3>& velocities);
+  void checkForces(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>& velocities) const;
   // The Gaussian of the wave-space split at the chosen width and per-axis support.
   TensorKernel<GaussianKernel> spreadingKernel() const;
 
   Parameters parameters_;
-  ParticleData* particles_ = nullptr;
   Box box_;
   real viscosity_ = 1;
   Key key_;

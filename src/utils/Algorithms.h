@@ -1,6 +1,6 @@
 #pragma once
 // Parallel primitives over device arrays: reduce, min/max, exclusive scan, sort, sort-by-key,
-// gather. Thrust on the CUDA system (on the given stream) or on the OpenMP system (CPU backend).
+// gather, y += c x. Thrust on the CUDA system (on the given stream) or on the OpenMP system (CPU backend).
 // Include only from .cu files.
 #include <thrust/execution_policy.h>
 #include <thrust/extrema.h>
@@ -9,6 +9,7 @@
 #include <thrust/scan.h>
 #include <thrust/sequence.h>
 #include <thrust/sort.h>
+#include <thrust/transform.h>
 #include <thrust/transform_reduce.h>
 
 #include "utils/Backend.h"
@@ -132,6 +133,16 @@ void sortByKey(Key* keys, Value* values, int n, const Stream& stream = {}) {
 template <class T>
 void gather(const int* map, int n, const T* in, T* out, const Stream& stream = {}) {
   thrust::gather(policy(stream), map, map + n, in, out);
+}
+template <class T, class Scalar>
+struct ScaledSum {  // y + c x
+  Scalar c;
+  SK_HD T operator()(const T& y, const T& x) const { return y + c * x; }
+};
+// y[i] += c x[i]
+template <class T, class Scalar>
+void addScaled(T* y, const T* x, Scalar c, int n, const Stream& stream = {}) {
+  thrust::transform(policy(stream), y, y + n, x, y, ScaledSum<T, Scalar>{c});
 }
 // out[i] = i
 inline void iota(int* out, int n, const Stream& stream = {}) {

@@ -21,7 +21,7 @@ enum class RandomPurpose : std::uint32_t {
   BrownianTranslation = 1,
   BrownianRotation = 2,
   MobilityNoise = 3,        // the W of Mobility::sampleSqrtMobility
-  PSEWaveNoise = 4,         // PSEMobility's wave-space white noise, keyed by grid point
+  PSEWaveNoise = 4,         // PSEMobility's wave-space white noise, keyed by Fourier mode
   MobilityDivergence = 5,   // the random displacement of random finite differences (∇·M)
   FirstUserPurpose = 1024,
 };

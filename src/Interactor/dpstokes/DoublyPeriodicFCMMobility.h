@@ -160,7 +160,6 @@ class DoublyPeriodicFCMMobility : public Mobility {
                Real3* angularVelocities);
 
   Parameters parameters_;
-  ParticleData* particles_ = nullptr;
   Box box_;
   real viscosity_ = 0;
   bool configured_ = false;
