@@ -8,8 +8,10 @@
 //  * time_real_s, time_wave_s: its two halves alone (applyRealSpace, applyWaveSpace); with
 //                   cost_real, cost_wave (the cost model's terms) they calibrate realCost : waveCost;
 //  * time_sample_s: one Brownian sample (sampleSqrtMobility: wave-space noise + Lanczos real space);
+//  * time_mf_and_sample_s: M·F plus the sample in one applyWithNoise call, the product of a BD step
+//                   (the wave-space halves share one grid pass, so it is less than the two above);
 //  * time_step_s:   one BrownianHydrodynamics step (kT = 1, dt = 1e-4) with PairForces<SoftRepulsion>
-//                   (ε = 4 kT, b = 0.1 a): configuration, forces, M·F, the sample, the update;
+//                   (ε = 4 kT, b = 0.1 a): configuration, forces, applyWithNoise, the update;
 // each the mean over --reps calls after two warm-up calls, synchronised on the System stream.
 // --xi > 0 fixes the splitting parameter (default 0: the cost model's choice).
 //   benchmark_pse [--min-n 10000] [--max-n 4000000] [--phi 0.1] [--tolerance 1e-3] [--reps 10] [--xi 0]
@@ -74,6 +76,11 @@ int main(int argc, char** argv) {
         iterations += pse.report().lanczosIterations;
       }
       const double sample = timer.seconds() / reps;
+      // What a BD step asks of the solver: M·F plus the scaled sample in one applyWithNoise call
+      // (the wave-space parts share one grid pass).
+      timer.restart();
+      for (int k = 0; k < reps; ++k) pse.applyWithNoise(forces, nullptr, real(1), 3, std::uint64_t(200 + k), velocities, nullptr);
+      const double mfAndSample = timer.seconds() / reps;
       // Accuracy where affordable (N <= --max-reference-n): against PSE at a 100x tighter tolerance
       // (at most 1e-5, near the float floor; test_pse validates PSE itself against the Ewald sum).
       double error = -1;
@@ -108,13 +115,13 @@ int main(int argc, char** argv) {
       const double wavePart = timer.seconds() / reps;
       const PSEMobility::Chosen c = pse.chosen();
       std::printf("{\"what\":\"pse\",\"N\":%ld,\"phi\":%.3f,\"L\":%.4f,\"tolerance\":%.1e,\"reps\":%d,"
-                  "\"error\":%.3e,\"time_mf_s\":%.6e,\"time_real_s\":%.6e,\"time_wave_s\":%.6e,\"time_sample_s\":%.6e,\"time_step_s\":%.6e,"
+                  "\"error\":%.3e,\"time_mf_s\":%.6e,\"time_real_s\":%.6e,\"time_wave_s\":%.6e,\"time_sample_s\":%.6e,\"time_mf_and_sample_s\":%.6e,\"time_step_s\":%.6e,"
                   "\"lanczos_iterations\":%.2f,\"lanczos_relative_change\":%.3e,"
                   "\"xi\":%.5f,\"r_c\":%.5f,\"k_cut\":%.5f,\"grid\":[%d,%d,%d],\"support\":[%d,%d,%d],"
                   "\"m\":%.4f,\"sigma\":%.5f,\"eta_SE\":%.4f,\"skin\":%.4f,\"cost_real\":%.4e,\"cost_wave\":%.4e,"
                   "\"forces\":\"SoftRepulsion\","
                   "\"backend\":\"%s\",\"real\":\"%s\",\"gpu\":\"%s\"}\n",
-                  n, phi, double(L), tolerance, reps, error, mf, realPart, wavePart, sample, step, iterations / reps,
+                  n, phi, double(L), tolerance, reps, error, mf, realPart, wavePart, sample, mfAndSample, step, iterations / reps,
                   pse.report().lanczosRelativeChange, c.xi, c.rCut, c.kCut, c.grid.x, c.grid.y, c.grid.z,
                   c.support.x, c.support.y, c.support.z, c.m, c.sigma, c.etaSE, c.skin, c.costReal, c.costWave, backendName,
                   sizeof(real) == 4 ? "float" : "double", system.deviceName().c_str());
