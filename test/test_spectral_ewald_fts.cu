@@ -7,6 +7,8 @@
 //      exponentially in P and is ≤ 1e-4 at P = 13 (double); float reaches its ~1e-5 floor;
 //  (b) the whole operator with the automatic parameters meets the requested tolerance;
 //  (c) the result does not depend on ξ (to the tolerance);
+//  (f) the real-space image sum (r_c + skin > half the box) equals the neighbour-list matrix where
+//      both apply, and with r_c of several box lengths the whole operator still meets the tolerance;
 //  (d) spread and the real-space-approach gather are adjoint; that wave-space operator is symmetric;
 //  (e) bad input is rejected with a message naming the value.
 #include <gtest/gtest.h>
@@ -161,8 +163,10 @@ struct SERun {
   SpectralEwaldFTS::Chosen chosen;
 };
 
-// SE product on the baseline (whole operator or wave space only).
-SERun runSE(const Baseline& b, const SpectralEwaldFTS::Parameters& p, bool waveOnly) {
+enum class Part { whole, wave, real };
+
+// SE product on the baseline (whole operator, wave space or real space only).
+SERun runSE(const Baseline& b, const SpectralEwaldFTS::Parameters& p, Part part) {
   System system{System::Parameters{7, 0, "warning"}};
   const int n = int(b.x.size());
   ParticleData particles(system, n);
@@ -182,8 +186,10 @@ SERun runSE(const Baseline& b, const SpectralEwaldFTS::Parameters& p, bool waveO
   DeviceBuffer<Real3> dF, dT, U, W;
   DeviceBuffer<real> dS, E;
   dF.copyFromHost(F), dT.copyFromHost(T), dS.copyFromHost(S);
-  if (waveOnly)
+  if (part == Part::wave)
     se.applyWaveSpace(dF, dT, dS, U, W, E);
+  else if (part == Part::real)
+    se.applyRealSpace(dF, dT, dS, U, W, E);
   else
     se.apply(dF, dT, dS, U, W, E);
   const std::vector<Real3> u = U.toHost(), w = W.toHost();
@@ -213,9 +219,9 @@ TEST(SpectralEwaldFTS, WaveSpaceErrorDecaysExponentiallyInP) {
     for (int P : {5, 7, 9, 11, 13, 15}) {
       SpectralEwaldFTS::Parameters p;
       p.grid = 64, p.support = P, p.xi = xi, p.rCut = 5;
-      const Errors eh = errors(runSE(b, p, true).y, want);
+      const Errors eh = errors(runSE(b, p, Part::wave).y, want);
       p.faxen = SpectralEwaldFTS::Faxen::realSpace;
-      const Errors er = errors(runSE(b, p, true).y, want);
+      const Errors er = errors(runSE(b, p, Part::wave).y, want);
       hybrid[P] = eh;
       std::printf("  %2d  %5.2f  %.3e  %.3e  %.3e  | %.3e\n", P, std::sqrt(pi * P), eh.U, eh.W, eh.E, er.E);
     }
@@ -246,36 +252,81 @@ TEST(SpectralEwaldFTS, WholeOperatorMeetsTheTolerance) {
     for (double tol : tolerances) {
       SpectralEwaldFTS::Parameters p;
       p.tolerance = tol;
-      const SERun r = runSE(b, p, false);
+      const SERun r = runSE(b, p, Part::whole);
       const Errors e = errors(r.y, want);
-      std::printf("strain %.1f tolerance %.0e: xi a1 = %.3f r_c = %.2f M = %d P = %d m = %.2f blocks %lld | e U %.2e W %.2e E %.2e\n",
-                  strain, tol, r.chosen.xi, r.chosen.rCut, r.chosen.grid, r.chosen.support, r.chosen.shape,
-                  r.chosen.blocks, e.U, e.W, e.E);
-      // γ = 0 meets ε; γ = 0.5 within 4ε (the known shortfall of SpectralEwaldFTS.h: ξ a_max ~ 1 here)
-      EXPECT_LE(e.max(), (strain == 0 ? 1 : 4) * tol) << "strain " << strain << " tolerance " << tol;
+      std::printf("strain %.1f tolerance %.0e: xi a1 = %.3f r_c = %.2f (%s, K %d) M = %d P = %d m = %.2f blocks %lld | e U %.2e W %.2e E %.2e\n",
+                  strain, tol, r.chosen.xi, r.chosen.rCut, r.chosen.imageSum ? "image sum" : "neighbour list",
+                  r.chosen.imageRange[0], r.chosen.grid, r.chosen.support, r.chosen.shape, r.chosen.blocks, e.U, e.W, e.E);
+      EXPECT_LE(e.max(), tol) << "strain " << strain << " tolerance " << tol;
     }
   }
 }
 
-// (c) ξ only moves work between the two sums.
+// (c) ξ only moves work between the two sums. r_c from just above half the box (ξ a_max = 0.64) to
+// above the box length (ξ a_max = 0.32), all on the image-sum path here. (Explicit r_c ≤ L/2 in this
+// small box means ξ a_max ~ 1, where the rules' P and M are not enough: see SpectralEwaldFTS.h.)
 TEST(SpectralEwaldFTS, IndependentOfXi) {
   const double tol = doublePrecision ? 1e-5 : 1e-3;
   const Baseline b = baseline(0.5, 11);
   const std::vector<double>& want = fullReference(0.5);
   std::vector<std::vector<double>> results;
-  for (double rc : {8.5, 9.25, 10.0}) {  // ξ a_max ≤ 1.2 (r_c = 7, ξ a_max = 1.5: 1e-4, see the header)
+  for (double rc : {14.0, 20.0, 28.0}) {
     SpectralEwaldFTS::Parameters p;
     p.tolerance = tol;
     p.rCut = rc;  // ξ = s/r_c
-    const SERun r = runSE(b, p, false);
+    const SERun r = runSE(b, p, Part::whole);
     const Errors e = errors(r.y, want);
-    std::printf("r_c = %.1f: xi = %.3f M = %d P = %d | e U %.2e W %.2e E %.2e\n", rc, r.chosen.xi, r.chosen.grid,
-                r.chosen.support, e.U, e.W, e.E);
-    EXPECT_LE(e.max(), 4 * tol) << "r_c = " << rc;
+    std::printf("r_c = %.1f: xi = %.3f M = %d P = %d K %d | e U %.2e W %.2e E %.2e\n", rc, r.chosen.xi, r.chosen.grid,
+                r.chosen.support, r.chosen.imageRange[0], e.U, e.W, e.E);
+    EXPECT_TRUE(r.chosen.imageSum) << "r_c = " << rc;
+    EXPECT_LE(e.max(), tol) << "r_c = " << rc;
     results.push_back(r.y);
   }
-  EXPECT_LE(errors(results[0], results[2]).max(), 8 * tol);
-  EXPECT_LE(errors(results[1], results[2]).max(), 8 * tol);
+  EXPECT_LE(errors(results[0], results[2]).max(), 2 * tol);
+  EXPECT_LE(errors(results[1], results[2]).max(), 2 * tol);
+}
+
+// (f) Where only minimum images lie within r_c, the image sum (forced by a skin that pushes
+// r_c + skin past half the box) and the neighbour list assemble the same matrix.
+TEST(SpectralEwaldFTS, ImageSumEqualsNeighbourListWhereBothApply) {
+  for (double strain : {0.0, 0.5}) {
+    const Baseline b = baseline(strain, 11);
+    SpectralEwaldFTS::Parameters p;
+    p.grid = 16, p.support = 9, p.rCut = 10, p.xi = 0.45;  // r_c < half the box (10.5 at γ = 1/2) - skin
+    p.skin = 0.2;
+    const SERun list = runSE(b, p, Part::real);
+    p.skin = 5;
+    const SERun images = runSE(b, p, Part::real);
+    ASSERT_FALSE(list.chosen.imageSum);
+    ASSERT_TRUE(images.chosen.imageSum);
+    EXPECT_EQ(images.chosen.imageRange[0], 0);  // r_c + skin > L/2 but r_c < L/2: only n = 0 reaches r_c
+    EXPECT_EQ(list.chosen.blocks, images.chosen.blocks) << "strain " << strain;
+    const Errors e = errors(images.y, list.y);
+    std::printf("strain %.1f: %lld blocks; image sum vs neighbour list U %.1e W %.1e E %.1e\n", strain,
+                list.chosen.blocks, e.U, e.W, e.E);
+    EXPECT_LE(e.max(), doublePrecision ? 1e-12 : 1e-5) << "strain " << strain;
+  }
+}
+
+// (f) r_c of several box lengths (images |n_d| ≤ 3): the image sum still meets the tolerance.
+TEST(SpectralEwaldFTS, CutoffOfSeveralBoxLengthsMatchesTheReference) {
+  const double tol = doublePrecision ? 1e-5 : 1e-3;
+  for (double strain : {0.0, 0.5}) {
+    const Baseline b = baseline(strain, 11);
+    const std::vector<double>& want = fullReference(strain);
+    SpectralEwaldFTS::Parameters p;
+    p.tolerance = tol;
+    p.rCut = 2.4 * baselineLength();
+    const SERun r = runSE(b, p, Part::whole);
+    const Errors e = errors(r.y, want);
+    std::printf("strain %.1f: r_c = %.1f = 2.4 L, K = (%d, %d, %d), xi = %.3f M = %d P = %d | e U %.2e W %.2e E %.2e\n",
+                strain, r.chosen.rCut, r.chosen.imageRange[0], r.chosen.imageRange[1], r.chosen.imageRange[2],
+                r.chosen.xi, r.chosen.grid, r.chosen.support, e.U, e.W, e.E);
+    EXPECT_TRUE(r.chosen.imageSum);
+    EXPECT_GE(r.chosen.imageRange[1], 2);
+    EXPECT_EQ(r.chosen.blocks, 50 * 50);
+    EXPECT_LE(e.max(), tol) << "strain " << strain;
+  }
 }
 
 // (d) ⟨S u, G⟩_grid / M³ = ⟨u, J G⟩ (real-space-approach gather), and symmetry of that 𝔐^W.
@@ -382,14 +433,22 @@ TEST(SpectralEwaldFTS, BadInputIsRejectedNamingTheValue) {
   EXPECT_NE(messageOf([&] { se.setConfiguration(particles, Box::periodicXY(24, 24), 1); }).find("periodic along x, y and z"),
             std::string::npos);
   SpectralEwaldFTS::Parameters big;
-  big.rCut = 20;
+  big.rCut = 500;  // images up to 21 box lengths away
   SpectralEwaldFTS tooLong(big);
-  EXPECT_NE(messageOf([&] { tooLong.setConfiguration(particles, box, 1); }).find("real-space cutoff r_c = 20"),
-            std::string::npos);
+  const std::string images = messageOf([&] { tooLong.setConfiguration(particles, box, 1); });
+  EXPECT_NE(images.find("real-space cutoff r_c = 500 needs lattice images up to 21 box lengths away"), std::string::npos)
+      << images;
+  EXPECT_NE(images.find("Box(24 x 24 x 24)"), std::string::npos) << images;
+  // a sphere overlapping its own periodic image (r_c beyond half the box: the image sum) is named
+  particles.setPositions({{0, 0, 0}, {real(3.5), 0, 0}, {0, real(3.4), real(3.4)}});
+  particles.setRadii({1, 1, real(3.6)});
+  const std::string self = messageOf([&] { se.setConfiguration(particles, Box::periodic(7), 1); });
+  EXPECT_NE(self.find("particles 2 and 2 (its own periodic image) overlap: distance 7"), std::string::npos) << self;
+  particles.setPositions({{0, 0, 0}, {real(4), 0, 0}, {0, 6, 0}});
+  particles.setRadii({1, real(1.5), 1});
   se.setConfiguration(particles, box, 1);
   DeviceBuffer<Real3> F(3), T(2), U, W;
   DeviceBuffer<real> S(15), E;
   F.fillZero(), T.fillZero(), S.fillZero();
   EXPECT_NE(messageOf([&] { se.apply(F, T, S, U, W, E); }).find("2 torques for 3 particles"), std::string::npos);
 }
-

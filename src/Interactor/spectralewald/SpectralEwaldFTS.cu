@@ -320,6 +320,136 @@ struct FillRows {
   }
 };
 
+// ---- The direct image loop (r_c + skin > half the box; see the header) ----------------------------
+
+// The lattice of core/Box.h in double at the current strain: a1 = (Lx, 0, 0), a2 = (γLy, Ly, 0),
+// a3 = (0, 0, Lz); images n_d in [-K_d, K_d].
+struct ImageLattice {
+  double Lx, Ly, Lz, shift;  // shift = γ Ly
+  int K[3];
+  // Fractional coordinates of x_i - x_j (in double), reduced to [-1/2, 1/2] as Box::minimumImage.
+  SK_HD void reduce(Real3 xi, Real3 xj, double t[3]) const {
+    const double dx = double(xi.x) - double(xj.x), dy = double(xi.y) - double(xj.y), dz = double(xi.z) - double(xj.z);
+    t[1] = dy / Ly;
+    t[0] = (dx - shift * t[1]) / Lx;
+    t[2] = dz / Lz;
+    for (int d = 0; d < 3; ++d) t[d] -= rint(t[d]);
+  }
+  // r = A (t + n).
+  SK_HD void image(const double t[3], int n1, int n2, int n3, double r[3]) const {
+    const double t1 = t[0] + n1, t2 = t[1] + n2, t3 = t[2] + n3;
+    r[0] = t1 * Lx + t2 * shift;
+    r[1] = t2 * Ly;
+    r[2] = t3 * Lz;
+  }
+};
+
+ImageLattice imageLattice(const Box& box, double rc) {
+  const Real3 L = box.lengths();
+  ImageLattice g;
+  g.Lx = L.x, g.Ly = L.y, g.Lz = L.z, g.shift = double(box.strain()) * L.y;
+  // |b̃_d| of b̃1 = (1/Lx, -γ/Lx, 0), b̃2 = (0, 1/Ly, 0), b̃3 = (0, 0, 1/Lz): |t_d + n_d| ≤ r_c |b̃_d|
+  const double gamma = box.strain();
+  const double b[3] = {std::sqrt(1 + gamma * gamma) / g.Lx, 1 / g.Ly, 1 / g.Lz};
+  for (int d = 0; d < 3; ++d) g.K[d] = int(std::floor(0.5 + rc * b[d] + 1e-9));
+  return g;
+}
+
+struct ImageGeometry {
+  ImageLattice lattice;
+  const Real3* x;
+  const real* radius;
+  int n;
+  double rc2;
+};
+
+// Row counts of the image path: the diagonal plus every j ≠ i with some image within r_c; an
+// overlapping partner (any examined image, own images n ≠ 0 included) in overlap[i].
+struct CountImageRows {
+  ImageGeometry g;
+  int* count;    // n + 1, the last set to 0 for the scan
+  int* overlap;  // per row: a partner j with r <= a_i + a_j for some image, or -1
+
+  SK_HD void operator()(int i) const {
+    if (i == 0) count[g.n] = 0;
+    const ImageLattice& L = g.lattice;
+    int c = 1, bad = -1;
+    for (int j = 0; j < g.n; ++j) {
+      double t[3];
+      L.reduce(g.x[i], g.x[j], t);
+      const double contact = double(g.radius[i]) + double(g.radius[j]), contact2 = contact * contact;
+      bool any = false;
+      for (int n3 = -L.K[2]; n3 <= L.K[2]; ++n3)
+        for (int n2 = -L.K[1]; n2 <= L.K[1]; ++n2)
+          for (int n1 = -L.K[0]; n1 <= L.K[0]; ++n1) {
+            if (j == i && n1 == 0 && n2 == 0 && n3 == 0) continue;
+            double r[3];
+            L.image(t, n1, n2, n3, r);
+            const double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+            if (r2 <= contact2) bad = j;
+            if (r2 < g.rc2) any = true;
+          }
+      if (j != i && any) ++c;
+    }
+    count[i] = c;
+    overlap[i] = bad;
+  }
+};
+
+SK_INLINE void addBlocks(grandmobility::PairBlocksFTS<double>& s, const grandmobility::PairBlocksFTS<double>& b) {
+  for (int p = 0; p < 3; ++p) {
+    for (int q = 0; q < 3; ++q) {
+      s.uf[p][q] += b.uf[p][q], s.ut[p][q] += b.ut[p][q];
+      s.wf[p][q] += b.wf[p][q], s.wt[p][q] += b.wt[p][q];
+    }
+    for (int k = 0; k < 5; ++k) {
+      s.us[p][k] += b.us[p][k], s.ws[p][k] += b.ws[p][k];
+      s.ef[k][p] += b.ef[k][p], s.et[k][p] += b.et[k][p];
+    }
+  }
+  for (int k = 0; k < 5; ++k)
+    for (int l = 0; l < 5; ++l) s.es[k][l] += b.es[k][l];
+}
+
+// One thread per block row, columns j ascending (so sorted, the diagonal at its place): the sum
+// over the images within r_c of ewaldRealSpacePairBlocksFTS, plus on the diagonal
+// ewaldRealSpaceSelfBlocksFTS(a_i) and the sphere's own images n ≠ 0; accumulated in double.
+struct FillImageRows {
+  ImageGeometry g;
+  double xi, eta;
+  const int* rowStart;
+  int* column;
+  real* value;
+
+  SK_HD void operator()(int i) const {
+    const ImageLattice& L = g.lattice;
+    const double ai = g.radius[i];
+    int p = rowStart[i];
+    for (int j = 0; j < g.n; ++j) {
+      double t[3];
+      L.reduce(g.x[i], g.x[j], t);
+      const double aj = g.radius[j];
+      grandmobility::PairBlocksFTS<double> sum = {};
+      bool any = j == i;
+      if (j == i) sum = grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta);
+      for (int n3 = -L.K[2]; n3 <= L.K[2]; ++n3)
+        for (int n2 = -L.K[1]; n2 <= L.K[1]; ++n2)
+          for (int n1 = -L.K[0]; n1 <= L.K[0]; ++n1) {
+            if (j == i && n1 == 0 && n2 == 0 && n3 == 0) continue;
+            double r[3];
+            L.image(t, n1, n2, n3, r);
+            if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] >= g.rc2) continue;
+            addBlocks(sum, grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, aj, xi, eta));
+            any = true;
+          }
+      if (!any) continue;
+      column[p] = j;
+      storeBlock(sum, value + std::ptrdiff_t(p) * blockEntries);
+      ++p;
+    }
+  }
+};
+
 // [U; W; E]_i (+)= Σ_k block_k [F; T; S]_column(k).
 struct SpMV {
   const int* rowStart;
@@ -444,11 +574,24 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
     require(want <= 4096, "SpectralEwaldFTS: grid of ", want, " points per axis for xi = ", xi);
     return fftFriendlyEvenSize(int(want));
   };
+  // Image indices K_d of the direct loop at the largest strain (face spacings of core/Box.h).
+  const double spacing[3] = {faces.x, faces.y, faces.z};
+  auto imageRange = [&](double rc, int d) { return int(std::floor(0.5 + rc / spacing[d] + 1e-9)); };
+  auto imageSum = [&](double rc) { return rc + skin > halfWidth * (1 + 1e-9); };
+  auto images = [&](double rc) {
+    double count = 1;
+    for (int d = 0; d < 3; ++d) count *= 2 * imageRange(rc, d) + 1;
+    return count;
+  };
   auto cost = [&](double rc, int M, Chosen& out) {
     const double G = double(M) * M * M, P3 = double(c.support) * c.support * c.support;
+    // pair blocks evaluated (images within r_c, all rows), plus the image loop's distance checks
     out.costReal = costReal * n * density * (4 * pi / 3) * rc * rc * rc;
+    if (imageSum(rc)) out.costReal += costImageCheck * double(n) * n * images(rc);
     out.costWave = costWave * (G * std::log2(G) + n * P3);
   };
+  // Largest r_c the image loop accepts (K_d ≤ maxImageRange along every axis).
+  const double rcImageLimit = (maxImageRange + 0.5 - 1e-6) * std::min({spacing[0], spacing[1], spacing[2]});
   if (p.xi > 0 && p.rCut > 0) {
     c.xi = p.xi, c.rCut = p.rCut;
   } else if (p.xi > 0) {
@@ -456,11 +599,18 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
   } else if (p.rCut > 0) {
     c.rCut = p.rCut, c.xi = s / p.rCut;
   } else {
-    // ξ a_max ≤ 1 (larger ξ: the wave-space and real-space self terms grow as (ξa)³ and cancel)
-    const double rcMax = 0.999 * (halfWidth - skin), rcMin = std::min(std::max(2 * aMax, s * aMax), rcMax);
-    require(rcMax > 0, "SpectralEwaldFTS: skin ", skin, " leaves no room for a cutoff in half the box ", halfWidth);
+    // r_min: ξ a_max ≤ s/max(2, s) (larger ξ: the wave-space and real-space self terms grow as (ξa)³
+    // and cancel). r_max: the neighbour-list range (half the box - skin) or, beyond it, where M
+    // reaches its floor max(P, 8): below ξ_floor a smaller ξ only adds real-space work.
+    const double floorM = std::max(double(c.support), 8.0);
+    const double muMax = std::max(0.1, std::min(1.0, 2 * (1 - std::log(supportErrorPrefactor / eps) / (pi * c.support / 2))));
+    const double xiFloor = std::min({pi * floorM / (2 * s * extent), floorM * c.shape * std::sqrt(lambdaMin) / c.support,
+                                     floorM * c.shape * std::sqrt(lambdaMin * muMax) / c.support});
+    const double rcList = 0.999 * (halfWidth - skin);
+    const double rcMax = std::min(std::max(rcList, s / xiFloor), rcImageLimit);
+    const double rcMin = std::min(std::max(2 * aMax, s * aMax), rcMax);
     bool found = false;
-    const int candidates = 40;
+    const int candidates = 48;
     for (int k = 0; k < candidates; ++k) {
       const double rc = rcMin * std::pow(rcMax / rcMin, double(k) / (candidates - 1));
       Chosen trial = c;
@@ -471,9 +621,13 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
       found = true;
     }
   }
-  require(c.rCut + skin <= halfWidth * (1 + 1e-9), "SpectralEwaldFTS: real-space cutoff r_c = ", c.rCut, " plus skin ",
-          skin, " exceeds half the box ", halfWidth, " (only minimum images are summed; raise xi or enlarge the box)");
-  c.skin = skin;
+  for (int d = 0; d < 3; ++d)
+    require(imageRange(c.rCut, d) <= maxImageRange, "SpectralEwaldFTS: real-space cutoff r_c = ", c.rCut,
+            " needs lattice images up to ", imageRange(c.rCut, d), " box lengths away along ", "xyz"[d], " in ",
+            box.describe(), " (at most ", maxImageRange, "; raise xi or enlarge the box)");
+  c.imageSum = imageSum(c.rCut);
+  for (int d = 0; d < 3; ++d) c.imageRange[d] = c.imageSum ? imageRange(c.rCut, d) : 0;
+  c.skin = c.imageSum ? 0.0 : skin;  // the image path builds no neighbour list
   c.grid = gridFor(c.xi);
   require(c.support <= c.grid, "SpectralEwaldFTS: support P = ", c.support, " exceeds the grid M = ", c.grid);
   c.kCut = pi * c.grid / extent;
@@ -504,13 +658,21 @@ void SpectralEwaldFTS::setConfiguration(ParticleData& particles, const Box& box,
     const int inverseBatch = parameters_.faxen == Faxen::hybrid ? 6 : 3;
     forwardPlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::R2C, {M, M, M}, 3}, stream);
     inversePlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::C2R, {M, M, M}, inverseBatch}, stream);
-    NeighbourList::Parameters lp;
-    lp.skin = real(chosen_.skin);
-    list_ = std::make_unique<NeighbourList>(particles, PairCutoff{0, real(chosen_.rCut)}, lp);
+    if (chosen_.imageSum) {
+      list_.reset();  // the direct image loop needs none
+    } else {
+      NeighbourList::Parameters lp;
+      lp.skin = real(chosen_.skin);
+      list_ = std::make_unique<NeighbourList>(particles, PairCutoff{0, real(chosen_.rCut)}, lp);
+    }
     keyN_ = n, keyRadius_ = amax, keySheared_ = box.isSheared(), keyLengths_ = L;
     log(LogLevel::Info, "SpectralEwaldFTS: tolerance ", parameters_.tolerance, ", ",
         parameters_.faxen == Faxen::hybrid ? "hybrid" : "real-space", " Faxen approach, xi = ", chosen_.xi,
-        " (xi a_max = ", chosen_.xi * amax, "), r_c = ", chosen_.rCut, ", skin = ", chosen_.skin, ", grid M = ",
+        " (xi a_max = ", chosen_.xi * amax, "), r_c = ", chosen_.rCut,
+        chosen_.imageSum ? " (direct sum over all pairs and lattice images, |n_d| <= " : " (neighbour list",
+        chosen_.imageSum ? std::to_string(std::max({chosen_.imageRange[0], chosen_.imageRange[1], chosen_.imageRange[2]}))
+                         : std::string(""),
+        "), skin = ", chosen_.skin, ", grid M = ",
         chosen_.grid, ", support P = ", chosen_.support, ", m = ", chosen_.shape, ", theta = ", chosen_.theta,
         ", k_Nyquist = ", chosen_.kCut, ", cost model real ", chosen_.costReal, " wave ", chosen_.costWave);
   }
@@ -518,7 +680,7 @@ void SpectralEwaldFTS::setConfiguration(ParticleData& particles, const Box& box,
   box_ = box;
   viscosity_ = viscosity;
   configured_ = true;
-  list_->update(box);
+  if (list_) list_->update(box);
   assembleRealSpace();
 }
 
@@ -534,11 +696,18 @@ void SpectralEwaldFTS::assembleRealSpace() {
   ParticleData& p = *particles_;
   const int n = p.size();
   const Stream& stream = p.system().stream();
-  const RealSpaceGeometry g{box_, list_->view(), p.positions().data(), p.radii().data(), chosen_.rCut * chosen_.rCut};
+  const double rc2 = chosen_.rCut * chosen_.rCut;
   rowCount_.resize(std::size_t(n) + 1);
   rowStart_.resize(std::size_t(n) + 1);
   overlap_.resize(std::size_t(n));
-  parallelFor(n, CountRows{g, rowCount_.data(), overlap_.data()}, stream);
+  // The image path at the current strain (K_d no larger than chosen().imageRange, the largest strain).
+  const ImageGeometry ig{imageLattice(box_, chosen_.rCut), p.positions().data(), p.radii().data(), n, rc2};
+  const RealSpaceGeometry g{box_, chosen_.imageSum ? NeighbourListView{} : list_->view(), p.positions().data(),
+                            p.radii().data(), rc2};
+  if (chosen_.imageSum)
+    parallelFor(n, CountImageRows{ig, rowCount_.data(), overlap_.data()}, stream);
+  else
+    parallelFor(n, CountRows{g, rowCount_.data(), overlap_.data()}, stream);
   // One scalar back per configuration (the first row with an overlapping partner, n if none); the
   // arrays come to the host only to name the culprits.
   const int i = algorithms::transformReduce(n, RowWithOverlap{overlap_.data(), n}, n, algorithms::Minimum{}, stream);
@@ -547,9 +716,21 @@ void SpectralEwaldFTS::assembleRealSpace() {
     const std::vector<Real3> x = p.positions().toHost();
     const std::vector<real> a = p.radii().toHost();
     const std::vector<int> ids = p.ids().toHost();
-    const Real3 d = box_.minimumImage(x[i] - x[j]);
-    require(false, "SpectralEwaldFTS: particles ", ids[i], " and ", ids[j], " overlap: distance ",
-            std::sqrt(double(dot(d, d))), " <= a_i + a_j = ", double(a[i]) + double(a[j]),
+    // the nearest image (own images n ≠ 0 for j = i)
+    const ImageLattice L = imageLattice(box_, double(a[i]) + double(a[j]));
+    double t[3], nearest = -1;
+    L.reduce(x[i], x[j], t);
+    for (int n3 = -L.K[2]; n3 <= L.K[2]; ++n3)
+      for (int n2 = -L.K[1]; n2 <= L.K[1]; ++n2)
+        for (int n1 = -L.K[0]; n1 <= L.K[0]; ++n1) {
+          if (i == j && n1 == 0 && n2 == 0 && n3 == 0) continue;
+          double r[3];
+          L.image(t, n1, n2, n3, r);
+          const double d = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+          if (nearest < 0 || d < nearest) nearest = d;
+        }
+    require(false, "SpectralEwaldFTS: particles ", ids[i], " and ", ids[j], i == j ? " (its own periodic image)" : "",
+            " overlap: distance ", nearest, " <= a_i + a_j = ", double(a[i]) + double(a[j]),
             " (the far-field grand mobility needs r > a_i + a_j)");
   }
   algorithms::exclusiveScan(rowCount_.data(), rowStart_.data(), n + 1, stream);
@@ -562,7 +743,10 @@ void SpectralEwaldFTS::assembleRealSpace() {
     column_.resize(cap);
     blocks_.resize(cap * blockEntries);
   }
-  parallelFor(n, FillRows{g, chosen_.xi, viscosity_, rowStart_.data(), column_.data(), blocks_.data()}, stream);
+  if (chosen_.imageSum)
+    parallelFor(n, FillImageRows{ig, chosen_.xi, viscosity_, rowStart_.data(), column_.data(), blocks_.data()}, stream);
+  else
+    parallelFor(n, FillRows{g, chosen_.xi, viscosity_, rowStart_.data(), column_.data(), blocks_.data()}, stream);
 }
 
 void SpectralEwaldFTS::checkSizes(const char* who, const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,

@@ -10,18 +10,30 @@
 // -E∞ of Eq. (11)). 𝔐 = 𝔐^R + 𝔐^W is Hasimoto's split, Eqs. (20)-(23), in Beenakker's ξ.
 //
 // ---- Real space (Sec. 3.3) ---------------------------------------------------------------------
-// 𝔐^R: for every pair within r_c (minimum image, core/NeighbourList.h with PairCutoff{0, r_c}),
-// the 11x11 block ewaldRealSpacePairBlocksFTS (Interactor/EwaldRealSpaceFTS.h: the Faxén
-// operators (13)-(15) at i and the multipole operators (17) at j applied to J_R of Eq. (22)), and
-// on the diagonal ewaldRealSpaceSelfBlocksFTS (the isolated sphere minus the wave-space self term,
-// Eq. (37) and its rotational and strain analogues). Assembled once per setConfiguration in double
-// (stored as `real`) as a block-CSR matrix, one block row per particle in storage order:
+// 𝔐^R: J_R of Eq. (22) summed over ALL lattice images within r_c (Eq. (20): J = J_R + J_W with the
+// sum over images p in J_R; p = 0 included for i ≠ j, erratum E5; Eq. (23) is the wave-space rest).
+// Every image x_i - x_j + R_n with |x_i - x_j + R_n| < r_c (R_n = n₁a₁ + n₂a₂ + n₃a₃, the lattice
+// of core/Box.h, a₂ = (γL_y, L_y, 0) for Lees–Edwards) contributes the 11x11 block
+// ewaldRealSpacePairBlocksFTS (Interactor/EwaldRealSpaceFTS.h: the Faxén operators (13)-(15) at i
+// and the multipole operators (17) at j applied to J_R) to the (i, j) block; the diagonal is
+// ewaldRealSpaceSelfBlocksFTS (the isolated sphere minus the wave-space self term, Eq. (37) and its
+// rotational and strain analogues) plus the sphere's own images n ≠ 0 within r_c. Two paths give
+// this same matrix:
+//  * r_c + skin ≤ half the smallest face spacing (large boxes): at most the minimum image lies
+//    within r_c; the pairs come from core/NeighbourList.h with PairCutoff{0, r_c} (O(N)).
+//  * otherwise (small boxes, hence few spheres; chosen().imageSum): a direct loop over all j
+//    (j = i included) and all images n_d ∈ [-K_d, K_d], K_d = ⌊1/2 + r_c |b̃_d|⌋ (b̃_d the
+//    reciprocal vectors over 2π: the fractional coordinate d of a vector r is b̃_d·r, |b̃_d·r| ≤
+//    |r||b̃_d|, and the minimum image has |t_d| ≤ 1/2), O(N² Π(2K_d + 1)) distance checks; no
+//    neighbour list is built. K_d ≤ maxImageRange (r_c of several box lengths is refused).
+// Assembled once per setConfiguration in double (blocks accumulated over images in double, stored
+// as `real`) as a block-CSR matrix, one block row per particle in storage order:
 //     rowStart[N + 1], column[nnzb] (ascending, the diagonal always present), value[121 nnzb]
 //     (block k row-major 11x11: rows [U(3) W(3) E(5)], columns [F(3) T(3) S(5)])
 // (the layout of lubrication/NearFieldResistance.h, with one 11x11 array instead of its four),
-// applied by an SpMV with one thread per block row (parallelFor). Overlapping spheres (r_ij <=
-// a_i + a_j) are rejected, naming the pair. Images beyond the minimum one are not summed, so r_c
-// must fit half the box (the automatic rules keep it there).
+// counted per row, then filled (two passes), applied by an SpMV with one thread per block row
+// (parallelFor). Overlapping spheres (r ≤ a_i + a_j for any image, a sphere's own images included)
+// are rejected, naming the pair.
 //
 // ---- Wave space: Spectral Ewald (Secs. 3.1-3.2, Eqs. (39)-(48)) ----------------------------------
 // Fractional coordinates t = A⁻¹ r (core/Box.h: s + 1/2 wrapped), k = B q, e^{ik·r} = e^{2πi q·t};
@@ -66,20 +78,30 @@
 //    the prefactor measured on the baseline case, ~7e3; the paper's "P = 13 for 1e-4" follows),
 //    plus 2 when that leaves μ_max < 0.1 (below); m = √(πP) (Eq. (79)).
 //  * ξ r_c = s = √(-ln(ε/8)) + 1.5 (the real-space scalars decay as e^{-ξ²r²} times polynomials of
-//    ξr and (ξa)²). KNOWN SHORTFALL: with only minimum images r_c ≤ L/2 forces ξ a_max ~ 1 in
-//    small boxes (baseline: L/a₁ = 23.5, a_max = 2a₁), where the wave-space part (∝ (ξa)³ for E)
-//    far exceeds the total and its relative SE error is amplified (measured up to ~3x ε, Ω row,
-//    γ = 0.5); P is not yet raised for that amplification;
+//    ξr and (ξa)²);
 //  * M: the smallest even 2^a 3^b 5^c 7^d with (i) πM/|a_d| ≥ k_cut = 2ξs for every lattice vector
 //    (|a_2| at the largest Lees–Edwards strain |γ| = Lx/2Ly for sheared boxes), (ii) θ ≤ 4π²λ_min
 //    (λ_min the smallest eigenvalue of 𝒢, so |k|² ≥ 4π²λ_min q²: the deconvolution never
 //    outgrows the kernel), (iii) μ = (Pξ/(Mm))²/λ_min ≤ μ_max = 2(1 - ln(C/ε)/(πP/2)): the
 //    Gaussian's aliased modes give e∞,r ≈ C e^{-(πP/2)(1 - μ/2)} [derived; the paper's "for
 //    sufficiently large M", cf. its Fig. 5 remark "increase M or P"], and M ≥ P;
-//  * r_c (with ξ = s/r_c): the minimum over 40 candidate r_c in [max(2, s) a_max, largest fitting
-//    half the box - skin] (so ξ a_max ≤ 1) of the cost model costReal·N·n·(4π/3)r_c³ +
-//    costWave·(M³ log₂M³ + N P³) (relative operation-count estimates, to be calibrated by timing);
-//    an explicit ξ gives r_c = s/ξ, an explicit r_c gives ξ = s/r_c, both explicit are used as given.
+//  * r_c (with ξ = s/r_c): the minimum over 48 candidate r_c, geometrically spaced in
+//    [max(2, s) a_max, r_max] (so ξ a_max ≤ s/max(2, s) ≤ 1), of the cost model
+//        costReal·N·n·(4π/3)r_c³ [+ costImageCheck·N²·Π(2K_d + 1) when r_c + skin > half the box]
+//        + costWave·(M³ log₂M³ + N P³)
+//    (relative operation-count estimates: pair blocks evaluated, the distance checks of the image
+//    loop, FFTs and spreading/gathering). r_max = max(half the box - skin, s/ξ_floor), ξ_floor the
+//    ξ below which M sits at its floor max(P, 8) (smaller ξ saves no wave-space work), limited by
+//    K_d ≤ maxImageRange (ξ_floor from (i)-(iii) at M = max(P, 8)). In small boxes (baseline:
+//    L/a₁ = 23.5, a_max = 2a₁, N = 50) the minimum leaves the minimum-image range: r_c ≈ 30-35
+//    (|n_d| ≤ 1-2, ξ a_max ≈ 0.3, M = 18-20, dense 50x50 blocks), and e∞,r ≤ 6e-6 at ε = 1e-3,
+//    ≤ 5e-8 at ε = 1e-5 (double; float ≤ 5e-6, its floor) at γ = 0 and 0.5 (test_spectral_ewald_fts:
+//    the P rule, measured at ξa₁ = 0.1, M = 64, is conservative at these ξ). With r_c held
+//    below half that box, ξ a_max ~ 1: there the wave-space part far exceeds the total, its relative
+//    SE error is amplified and the rules' P and M fall short (measured 3x ε, Ω row, at an explicit
+//    r_c = 8.5, ξ a_max = 1.06, ε = 1e-3, γ = 0.5; P = 15, M = 128 fix it), which the automatic
+//    choice no longer does. An explicit ξ gives r_c = s/ξ, an explicit r_c gives ξ = s/r_c, both
+//    explicit are used as given; either is refused (naming r_c and the box) when K_d > maxImageRange.
 // The choice is logged (info) and returned by chosen().
 #include <cstdint>
 #include <memory>
@@ -109,22 +131,29 @@ class SpectralEwaldFTS {
     int grid = 0;             // M (grid points per axis); 0: automatic
     int support = 0;          // P (odd, 3..maxSupport, ≤ M); 0: automatic
     double shape = 0;         // m of Eq. (46); 0: √(πP)
-    double skin = -1;         // neighbour-list skin; < 0: min(0.2 a_max, what r_c leaves of half the box)
+    double skin = -1;         // neighbour-list skin; < 0: min(0.2 a_max, 0.05 x half the box); r_c + skin
+                              // beyond half the box selects the image sum (see the top)
     Faxen faxen = Faxen::hybrid;
   };
   struct Chosen {
-    double xi = 0, rCut = 0, kCut = 0, skin = 0;
+    double xi = 0, rCut = 0, kCut = 0, skin = 0;  // skin 0 on the image-sum path (no neighbour list)
     int grid = 0, support = 0;
     double shape = 0;    // m
     double theta = 0;    // θ of Eq. (46)
     double alpha = 0;    // 8π²ξ²/θ = 2M²m²/P²
     double costReal = 0, costWave = 0;
+    bool imageSum = false;           // real space by the direct loop over all j and images (see the top)
+    int imageRange[3] = {0, 0, 0};   // K_d at the largest strain (image path; 0 on the neighbour-list path)
     long long blocks = 0;  // nonzero 11x11 blocks of the real-space matrix (after setConfiguration)
   };
   static constexpr int maxSupport = 31;
   // Prefactor C of e∞,r ≈ C e^{-πP/2} at m = √(πP) (measured, hybrid, see the .cu).
   static constexpr double supportErrorPrefactor = 1e4;
   static constexpr double costReal = 1.0, costWave = 0.25;
+  // One distance check of the direct image loop, relative to costReal (one pair block evaluated).
+  static constexpr double costImageCheck = 0.05;
+  // Largest image index K_d of the direct image loop (r_c up to ~8 face spacings).
+  static constexpr int maxImageRange = 8;
 
   explicit SpectralEwaldFTS(const Parameters& parameters);
   SpectralEwaldFTS() : SpectralEwaldFTS(Parameters{}) {}
