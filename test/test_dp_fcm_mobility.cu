@@ -21,7 +21,12 @@
 //      ⟨S_τ τ, u⟩ = τ·J_Ω u to round-off; open box: μ^rr → 1/(8πηR_h³) (Table I R_h), μ^tr = 0;
 //      bottom wall: μ^rr∥, μ^rr⊥, μ^tr vs Swan & Brady 2007 (RigidMultiblobsWall's
 //      single_wall_self_mobility_with_rotation) plus the periodic images of Eq. (59); the 6N × 6N
-//      mobility symmetric positive definite in all three geometries.
+//      mobility symmetric positive definite in all three geometries;
+//  (j) pair mobilities (Sec. IV, Figs. 5–8, 10) against the Rotne–Prager–Blake tensor of
+//      test/reference/RotnePragerBlake.h (itself checked against an independent point Blake tensor
+//      and its half-curls), periodized over images (PRPB): ν^tt (m = 4, 6), ν^rr, ν^tr, ν^rt,
+//      the self μ^tr rolling sign vs height; slit: ν_12 = ν_21ᵀ and Fig. 10's far field (ν_⊥ < 0
+//      from d ≈ 4 R_h, (ν_∥ − ν_⊥)/2 → 3H/(32πηd²)).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -37,6 +42,7 @@
 #include "DenseMatrixTesting.h"
 #include "Interactor/dpstokes/ChebyshevSpreading.h"
 #include "Interactor/dpstokes/DoublyPeriodicFCMMobility.h"
+#include "reference/RotnePragerBlake.h"
 #include "stokesian.h"
 
 using namespace stokesian;
@@ -816,8 +822,12 @@ TEST(DoublyPeriodicFCMMobility, RotationNearABottomWallMatchesSwanBrady) {
   //   |M^rt_lm| = (3/32) s⁴ /(6πηR²) for (l, m) = (x, y), (y, x).
   // Sign: here U_x/τ_y > 0 and U_y/τ_x < 0, i.e. a sphere spun about ŷ translates along +x, the
   // direction it would roll on the wall (the microroller mechanism, Sec. V C). RigidMultiblobsWall
-  // codes + (3/32) s⁴ ε_zlm, the opposite sign; not resolved against the 2007 text (not at hand),
-  // so the test fixes the rolling sign and compares magnitudes.
+  // agrees: its single_wall_mobility_trans_times_torque adds +(1/8)(a/h)⁴/(8πηa²) = +(3/32)s⁴/(6πηa²)
+  // to U_x/τ_y (and −… to U_y/τ_x; rot_times_force the transpose), i.e. M^tr_lm = +(3/32)s⁴ ε_zlm
+  // /(6πηa²) with l the velocity index. An earlier note here read that as the opposite sign; it is
+  // the same. test/reference/RotnePragerBlake.h codes it, checked against the half-curl of the
+  // point Blake tensor (ReferenceRotnePragerBlakeIsConsistent), and SelfRotationTranslation...
+  // checks the sign against PRPB.
   // The leading wall terms of the point rotlet's image (1/8 = (1/2)³ for τ_z). Periodic images in
   // x, y: negligible for rr at L = 96 (rotlet images decay faster than ρ⁻³); for tr the image pair
   // term of Eq. (59)–(60), ην^tr_yx ≈ (1/6π) 3 r̂_z r̂_x²/|r|², r = (Δx, Δy, 2z), summed (|n| ≤ 200
@@ -937,6 +947,396 @@ TEST(DoublyPeriodicFCMMobility, TorqueKernelTableAndRejections) {
   MobilityRun run(Box::periodicXY(12, 12).bottomWall(0), {{0, 0, 2}}, p);
   EXPECT_EQ(run.mobility.chosen().support, 6);  // tolerance 1e-3: no Table I row qualifies → m = 6
   EXPECT_TRUE(run.mobility.chosen().torques);
+}
+
+// ---- (j) pair mobilities against Rotne–Prager–Blake (Sec. IV, Figs. 5–8; Fig. 10) ----------------
+// Reference: test/reference/RotnePragerBlake.h (Swan & Brady 2007; receiver i, source j), periodized
+// like the paper's PRPB by the direct image sum (rpbPeriodized below).
+
+using stokesian::reference::RPBBlocks;
+using stokesian::reference::rotnePragerBlakePair;
+using stokesian::reference::rotnePragerBlakeSelf;
+
+// Point Blake (1971) tensor, η = 1: velocity at x per unit point force at y above the wall z = 0,
+// 8π G_ab = δ_ab/r + r_a r_b/r³ − δ_ab/R − R_a R_b/R³ + 2h s_b ∂_{R_b}[h R_a/R³ − δ_az/R − R_a R_z/R³],
+// r = x − y, R = x − y* (y* the mirror image, h = y_z), s_b = +1 (b = x, y), −1 (b = z). Coded
+// independently of the reference header, to check it.
+void blakeTensor(const double x[3], const double y[3], double G[3][3]) {
+  const double h = y[2], r[3] = {x[0] - y[0], x[1] - y[1], x[2] - y[2]}, R[3] = {x[0] - y[0], x[1] - y[1], x[2] + h};
+  const double rn = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), Rn = std::sqrt(R[0] * R[0] + R[1] * R[1] + R[2] * R[2]);
+  const double r3 = rn * rn * rn, R3 = Rn * Rn * Rn, R5 = R3 * Rn * Rn;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      const double d = a == b ? 1 : 0;
+      double g = d / rn + r[a] * r[b] / r3 - d / Rn - R[a] * R[b] / R3;
+      const double D = h * (d / R3 - 3 * R[a] * R[b] / R5) + (a == 2 ? R[b] / R3 : 0) -
+                       (d * R[2] + (b == 2 ? R[a] : 0)) / R3 + 3 * R[a] * R[2] * R[b] / R5;
+      g += 2 * h * (b == 2 ? -1 : 1) * D;
+      G[a][b] = g / (8 * kPi);
+    }
+}
+double levi(int a, int b, int c) { return (a - b) * (b - c) * (c - a) / 2.0; }
+// Point-particle blocks from G by central differences: rt_ab = ½ ε_acd ∂_{x_c} G_db (Ω = ½ ∇ × u at
+// the receiver), tr_ab = ½ ε_bcd ∂_{y_c} G_ad (a point torque is the force couple ½ ∇ × (τ δ)),
+// rr_ab = ½ ε_acd ∂_{x_c} tr_db.
+RPBBlocks pointBlake(const double x[3], const double y[3]) {
+  RPBBlocks p;
+  blakeTensor(x, y, p.tt);
+  const double dl = 1e-3;
+  auto G = [&](int cx, double sx, int cy, double sy, double out[3][3]) {
+    double xs[3] = {x[0], x[1], x[2]}, ys[3] = {y[0], y[1], y[2]};
+    if (cx >= 0) xs[cx] += sx;
+    if (cy >= 0) ys[cy] += sy;
+    blakeTensor(xs, ys, out);
+  };
+  double dGx[3][3][3], dGy[3][3][3], d2[3][3][3][3];  // [c][.][.], [c][e][.][.]
+  for (int c = 0; c < 3; ++c) {
+    double gp[3][3], gm[3][3];
+    G(c, dl, -1, 0, gp);
+    G(c, -dl, -1, 0, gm);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) dGx[c][a][b] = (gp[a][b] - gm[a][b]) / (2 * dl);
+    G(-1, 0, c, dl, gp);
+    G(-1, 0, c, -dl, gm);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) dGy[c][a][b] = (gp[a][b] - gm[a][b]) / (2 * dl);
+    for (int e = 0; e < 3; ++e) {
+      double pp[3][3], pm[3][3], mp[3][3], mm[3][3];
+      G(c, dl, e, dl, pp);
+      G(c, dl, e, -dl, pm);
+      G(c, -dl, e, dl, mp);
+      G(c, -dl, e, -dl, mm);
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) d2[c][e][a][b] = (pp[a][b] - pm[a][b] - mp[a][b] + mm[a][b]) / (4 * dl * dl);
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      double rt = 0, tr = 0, rr = 0;
+      for (int c = 0; c < 3; ++c)
+        for (int d = 0; d < 3; ++d) {
+          rt += 0.5 * levi(a, c, d) * dGx[c][d][b];
+          tr += 0.5 * levi(b, c, d) * dGy[c][a][d];
+          for (int e = 0; e < 3; ++e)
+            for (int f = 0; f < 3; ++f) rr += 0.25 * levi(a, c, d) * levi(b, e, f) * d2[c][e][d][f];
+        }
+      p.rt[a][b] = rt;
+      p.tr[a][b] = tr;
+      p.rr[a][b] = rr;
+    }
+  return p;
+}
+double blockMax(const double m[3][3]) {
+  double s = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) s = std::max(s, std::fabs(m[a][b]));
+  return s;
+}
+double blockDiff(const double m[3][3], const double n[3][3], bool transpose = false) {
+  double s = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) s = std::max(s, std::fabs(m[a][b] - (transpose ? n[b][a] : n[a][b])));
+  return s;
+}
+
+TEST(DoublyPeriodicFCMMobility, ReferenceRotnePragerBlakeIsConsistent) {
+  const double mu0 = 1 / (6 * kPi), mur0 = 1 / (8 * kPi);
+  // (i) Self blocks: the Swan–Brady self series (s = a/h), rolling sign of the couplings.
+  for (double h : {1.0, 1.5, 2.0, 4.0}) {
+    const double r[3] = {0.3, -0.7, h}, s = 1 / h;
+    const RPBBlocks b = rotnePragerBlakeSelf(r, 1);
+    double want[4][3][3] = {};
+    want[0][0][0] = want[0][1][1] = mu0 * (1 - 9.0 / 16 * s + 1.0 / 8 * std::pow(s, 3) - 1.0 / 16 * std::pow(s, 5));
+    want[0][2][2] = mu0 * (1 - 9.0 / 8 * s + 1.0 / 2 * std::pow(s, 3) - 1.0 / 8 * std::pow(s, 5));
+    want[1][0][1] = 3.0 / 32 * std::pow(s, 4) * mu0;  // tr: U_x/τ_y > 0 (rolling)
+    want[1][1][0] = -want[1][0][1];
+    want[2][1][0] = want[1][0][1];  // rt = trᵀ
+    want[2][0][1] = -want[1][0][1];
+    want[3][0][0] = want[3][1][1] = mur0 * (1 - 5.0 / 16 * std::pow(s, 3));
+    want[3][2][2] = mur0 * (1 - 1.0 / 8 * std::pow(s, 3));
+    EXPECT_LT(blockDiff(b.tt, want[0]), 1e-13) << h;
+    EXPECT_LT(blockDiff(b.tr, want[1]), 1e-13) << h;
+    EXPECT_LT(blockDiff(b.rt, want[2]), 1e-13) << h;
+    EXPECT_LT(blockDiff(b.rr, want[3]), 1e-13) << h;
+  }
+  // The test's point Blake tensor agrees with the (xx, zz) one of the self-mobility test.
+  {
+    const double x[3] = {2.5, 0, 3}, y[3] = {0, 0, 3};
+    double G[3][3], gxx, gzz;
+    blakeTensor(x, y, G);
+    blake(-2.5, 0, 3, gxx, gzz);
+    EXPECT_NEAR(G[0][0], gxx, 1e-14);
+    EXPECT_NEAR(G[2][2], gzz, 1e-14);
+  }
+  // (ii) Reciprocity ν_ij = ν_jiᵀ (tt, rr; tr_ij = rt_jiᵀ holds by construction); radius 1.3, η 0.7.
+  std::mt19937 gen(12);
+  std::uniform_real_distribution<double> u(-6, 6), uz(1.3, 8);
+  double worst = 0;
+  for (int t = 0; t < 20; ++t) {
+    const double ri[3] = {u(gen), u(gen), uz(gen)}, rj[3] = {u(gen), u(gen), uz(gen)};
+    const RPBBlocks p = rotnePragerBlakePair(ri, rj, 1.3, 0.7), q = rotnePragerBlakePair(rj, ri, 1.3, 0.7);
+    worst = std::max({worst, blockDiff(p.tt, q.tt, true) / blockMax(p.tt), blockDiff(p.rr, q.rr, true) / blockMax(p.rr),
+                      blockDiff(p.tr, q.rt, true) / blockMax(p.tr)});
+  }
+  EXPECT_LT(worst, 1e-12);
+  // (iii) Far field: RPB → the point Blake tensor and its half-curls, the difference the Faxén
+  // O(a²/ρ²) terms; receiver and source at different heights (h-dependent wall terms). A sign or
+  // index-order error would be O(1); the measured differences fall like ρ⁻² (×4 per doubling).
+  std::printf("[ DP-FCM   ] RPB reference vs point Blake tensor (+ half-curls, finite differences), max|diff|/max|block|:\n");
+  double prev[4] = {0, 0, 0, 0};
+  for (double scale : {1.0, 2.0, 4.0}) {
+    const double ri[3] = {0.3, -0.4, 3 * scale}, rj[3] = {0.3 + 12 * scale, 4 * scale - 0.4, 5 * scale};
+    const RPBBlocks p = rotnePragerBlakePair(ri, rj, 1), g = pointBlake(ri, rj);
+    const double e[4] = {blockDiff(p.tt, g.tt) / blockMax(g.tt), blockDiff(p.tr, g.tr) / blockMax(g.tr),
+                         blockDiff(p.rt, g.rt) / blockMax(g.rt), blockDiff(p.rr, g.rr) / blockMax(g.rr)};
+    std::printf("[ DP-FCM   ]   |ri - rj| = %.1f a: tt %.1e  tr %.1e  rt %.1e  rr %.1e\n", 13.3 * scale, e[0], e[1], e[2], e[3]);
+    // tt, tr, rt: a²/ρ² = 5.6e-3 at ρ = 13.3 a, with O(1) Faxén coefficients (a²/3 ∇², a²/6 ∇² of
+    // the image terms); measured 1.6e-2, 1.5e-2, 7.7e-3, falling ×4 per doubling. rr: Swan & Brady's
+    // rr wall term is exactly the half-curl of the point result (no Faxén term at that order):
+    // agreement to the finite differences (~1e-8 .. 2e-7, round-off/δ² growing as rr decays).
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LT(e[k], 3e-2 / (scale * scale)) << "block " << k << " scale " << scale;
+      if (scale > 1) EXPECT_LT(e[k], 0.3 * prev[k]) << "block " << k << " scale " << scale;  // ∝ ρ⁻²
+      prev[k] = e[k];
+    }
+    EXPECT_LT(e[3], 2e-6) << "rr, scale " << scale;
+  }
+}
+
+// PRPB: Σ over the periodic images n (|n| ≤ N, a disk) of the source, lattice period L.
+RPBBlocks rpbPeriodized(const double ri[3], const double rj[3], double L, bool self, bool withCentral = true, int N = 100) {
+  RPBBlocks s;
+  for (int a = -N; a <= N; ++a)
+    for (int b = -N; b <= N; ++b) {
+      if (a * a + b * b > N * N) continue;
+      const bool central = a == 0 && b == 0;
+      if (central && !withCentral) continue;
+      const double rs[3] = {rj[0] + a * L, rj[1] + b * L, rj[2]};
+      const RPBBlocks p = central && self ? rotnePragerBlakeSelf(ri, 1) : rotnePragerBlakePair(ri, rs, 1);
+      for (int c = 0; c < 3; ++c)
+        for (int d = 0; d < 3; ++d) {
+          s.tt[c][d] += p.tt[c][d];
+          s.tr[c][d] += p.tr[c][d];
+          s.rt[c][d] += p.rt[c][d];
+          s.rr[c][d] += p.rr[c][d];
+        }
+    }
+  return s;
+}
+
+// Pair blocks of the DP-FCM from unit forcing of particle `source`, read at particle `receiver`.
+RPBBlocks fcmPair(MobilityRun& run, int receiver, int source, bool torques) {
+  RPBBlocks out;
+  const int n = run.particles.size();
+  for (int col = 0; col < (torques ? 6 : 3); ++col) {
+    std::vector<Real3> F(n, Real3{0, 0, 0}), T(n, Real3{0, 0, 0}), U, W;
+    (&(col < 3 ? F : T)[source].x)[col % 3] = 1;
+    if (torques) {
+      run.apply6(F, T, U, W);
+    } else {
+      U = run.apply(F);
+    }
+    for (int a = 0; a < 3; ++a) {
+      (col < 3 ? out.tt : out.tr)[a][col % 3] = (&U[receiver].x)[a];
+      if (torques) (col < 3 ? out.rt : out.rr)[a][col % 3] = (&W[receiver].x)[a];
+    }
+  }
+  return out;
+}
+
+TEST(DoublyPeriodicFCMMobility, PairMobilityAtEqualHeightMatchesPeriodizedRotnePragerBlake) {
+  // Fig. 6: two blobs at the same height z, separated by d along x; force on particle 2 (source),
+  // velocity of particle 1 (receiver). L = 64 R_h; the periodic images are not subtracted from
+  // DP-FCM but added to the reference (PRPB, |n| ≤ 100; printed "img"), as in the paper.
+  const double L = 64, mu0 = 1 / (6 * kPi);
+  const int comp[5][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 2}, {2, 0}};
+  const char* names[5] = {"xx", "yy", "zz", "xz", "zx"};
+  for (int m : {6, 4}) {
+    Mob::Parameters p;
+    p.support = m;
+    std::printf("[ DP-FCM   ] pair tt, bottom wall, L = %g, m = %d: 6 pi eta R nu (PRPB; |FCM - PRPB|/mu0, rel)\n", L, m);
+    for (double z : {1.5, 3.0, 6.0}) {
+      for (double d : {3.0, 4.0, 8.0}) {
+        const double r1[3] = {0.37, 0.21, z}, r2[3] = {0.37 + d, 0.21, z};
+        MobilityRun run(Box::periodicXY(real(L), real(L)).bottomWall(0),
+                        {{real(r1[0]), real(r1[1]), real(z)}, {real(r2[0]), real(r2[1]), real(z)}}, p);
+        const RPBBlocks f = fcmPair(run, 0, 1, false), ref = rpbPeriodized(r1, r2, L, false);
+        const RPBBlocks img = rpbPeriodized(r1, r2, L, false, false);
+        std::printf("[ DP-FCM   ]   z %.1f d %.0f:", z, d);
+        for (int k = 0; k < 5; ++k) {
+          const int a = comp[k][0], b = comp[k][1];
+          const double got = f.tt[a][b], want = ref.tt[a][b], err = std::fabs(got - want) / mu0;
+          std::printf("  %s %+.4f (%+.4f; %.1e, %.1e)", names[k], got / mu0, want / mu0, err, err * mu0 / std::fabs(want));
+          // Bounds (units of μ0 = 1/(6πηR_h)): the FCM blob is not the RPY sphere. Its pair
+          // mobility differs from RPY at O((R/d)³) of μ0 (App. B: f, g within ~1% at d ~ 3–4 R,
+          // i.e. ~2e-3 μ0), and its wall interaction (blob–image at 2z) differs from RPB as in
+          // the self test (≤ 1e-2 μ0 at z = 1.5, the (R/z)⁵ truncation of Swan–Brady; the paper
+          // shows visible differences below 2R_h); m = 4's grid non-invariance (Table II 0.37%) is
+          // of relative size, ≲ 1e-3 μ0 here.
+          // Measured (printed): at most 2.6e-3 (z = 1.5, d = 3), 2.0e-3 (z ≥ 3, d = 3), ≤ 1.5e-3 at
+          // d ≥ 4, m = 4 and m = 6 alike; bounds 6e-3 (z < 2) and 4e-3.
+          const double tol = z < 2 ? 6e-3 : 4e-3;
+          EXPECT_LT(err, tol) << names[k] << " z " << z << " d " << d << " m " << m;
+        }
+        std::printf("  [img xx %+.1e zz %+.1e]\n", img.tt[0][0] / mu0, img.tt[2][2] / mu0);
+      }
+    }
+  }
+}
+
+TEST(DoublyPeriodicFCMMobility, RotationPairMobilityMatchesPeriodizedRotnePragerBlake) {
+  // Figs. 7–8: m = 6 with torques, the Fig. 6 geometry (same z, d along x). Forcing on particle 2
+  // (F and τ), response of particle 1, plus τ on particle 1 for the symmetry ν^rt_12 = (ν^tr_21)ᵀ.
+  const double L = 64, mu0 = 1 / (6 * kPi), mur0 = 1 / (8 * kPi), mutr0 = 1 / (6 * kPi);
+  std::printf("[ DP-FCM   ] pair rr (units 1/8 pi eta R^3) and tr (units 1/6 pi eta R^2), bottom wall, L = %g, m = 6: "
+              "FCM (PRPB; |FCM - PRPB| in those units)\n", L);
+  for (double z : {2.0, 4.0}) {
+    for (double d : {3.0, 4.0, 8.0}) {
+      const double r1[3] = {0.37, 0.21, z}, r2[3] = {0.37 + d, 0.21, z};
+      MobilityRun run(Box::periodicXY(real(L), real(L)).bottomWall(0),
+                      {{real(r1[0]), real(r1[1]), real(z)}, {real(r2[0]), real(r2[1]), real(z)}}, torqueParameters());
+      const RPBBlocks f = fcmPair(run, 0, 1, true), back = fcmPair(run, 1, 0, true);
+      const RPBBlocks ref = rpbPeriodized(r1, r2, L, false);
+      std::printf("[ DP-FCM   ]   z %.0f d %.0f: rr xx %+.5f (%+.5f; %.1e) yy %+.5f (%+.5f; %.1e) zz %+.5f (%+.5f; %.1e) "
+                  "xz %+.5f (%+.5f; %.1e) zx %+.5f (%+.5f; %.1e)\n", z, d,
+                  f.rr[0][0] / mur0, ref.rr[0][0] / mur0, std::fabs(f.rr[0][0] - ref.rr[0][0]) / mur0,
+                  f.rr[1][1] / mur0, ref.rr[1][1] / mur0, std::fabs(f.rr[1][1] - ref.rr[1][1]) / mur0,
+                  f.rr[2][2] / mur0, ref.rr[2][2] / mur0, std::fabs(f.rr[2][2] - ref.rr[2][2]) / mur0,
+                  f.rr[0][2] / mur0, ref.rr[0][2] / mur0, std::fabs(f.rr[0][2] - ref.rr[0][2]) / mur0,
+                  f.rr[2][0] / mur0, ref.rr[2][0] / mur0, std::fabs(f.rr[2][0] - ref.rr[2][0]) / mur0);
+      std::printf("[ DP-FCM   ]              tr xy %+.5f (%+.5f; %.1e) yx %+.5f (%+.5f; %.1e) yz %+.5f (%+.5f; %.1e) "
+                  "zy %+.5f (%+.5f; %.1e)  max|tr - ref| %.1e; tt xx %+.4f (%+.4f)\n",
+                  f.tr[0][1] / mutr0, ref.tr[0][1] / mutr0, std::fabs(f.tr[0][1] - ref.tr[0][1]) / mutr0,
+                  f.tr[1][0] / mutr0, ref.tr[1][0] / mutr0, std::fabs(f.tr[1][0] - ref.tr[1][0]) / mutr0,
+                  f.tr[1][2] / mutr0, ref.tr[1][2] / mutr0, std::fabs(f.tr[1][2] - ref.tr[1][2]) / mutr0,
+                  f.tr[2][1] / mutr0, ref.tr[2][1] / mutr0, std::fabs(f.tr[2][1] - ref.tr[2][1]) / mutr0,
+                  blockDiff(f.tr, ref.tr) / mutr0, f.tt[0][0] / mu0, ref.tt[0][0] / mu0);
+      // Bounds. rr: the pair values are O((R/d)³) μr0 (≤ 0.033 here); the FCM dipole blob
+      // differs from the RPY sphere at higher order and by the Table I R_h³ calibration (~2e-3
+      // relative), the wall terms as in the self test: measured ≤ 1.8e-4 μr0, bound 5e-4 μr0.
+      // tr, rt: O((R/d)²) μtr0 couplings (≤ 0.08 here), FCM vs RPB a few % of them (the self
+      // coupling: 5–9%, previous test): measured ≤ 5.2e-4 μtr0 (z = 2, d = 3), bound 1.2e-3 μtr0.
+      EXPECT_LT(blockDiff(f.rr, ref.rr) / mur0, 5e-4) << "z " << z << " d " << d;
+      EXPECT_LT(blockDiff(f.tr, ref.tr) / mutr0, 1.2e-3) << "z " << z << " d " << d;
+      EXPECT_LT(blockDiff(f.rt, ref.rt) / mutr0, 1.2e-3) << "z " << z << " d " << d;
+      // ν^rt_12 = (ν^tr_21)ᵀ (zResolution 1: L self-adjoint to ~6e-4 of max|M|, the symmetry tests).
+      EXPECT_LT(blockDiff(f.rt, back.tr, true), 1.5e-3 * mu0) << "z " << z << " d " << d;
+      // Signs of the dominant couplings agree with the reference.
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+          if (std::fabs(ref.tr[a][b]) > 5e-3 * mutr0) EXPECT_GT(f.tr[a][b] * ref.tr[a][b], 0) << a << b << " z " << z << " d " << d;
+    }
+  }
+}
+
+TEST(DoublyPeriodicFCMMobility, SelfRotationTranslationCouplingHasTheRollingSign) {
+  // Fig. 5: μ^tr_yx vs height, one blob, L = 64, m = 6. The code's convention [U; Ω] = M [F; τ]:
+  // tr[a][b] = U_a/τ_b. A torque about +ŷ makes the sphere move along +x̂ (U_x/τ_y > 0), the
+  // direction it would roll on the wall (U = Ω × a ẑ: U_x = a Ω_y); Swan & Brady / the reference
+  // header: U_x/τ_y = +(3/32)(R/h)⁴/(6πηR²) self, plus the periodic images (PRPB: the paper's
+  // plateau, which grows like z/L³).
+  const double L = 64, mut0 = 1 / (6 * kPi);
+  std::printf("[ DP-FCM   ] self mu_tr, bottom wall, L = %g, m = 6: z  6 pi eta R^2 (U_x/tau_y, -U_y/tau_x)  PRPB  "
+              "(RPB alone)  rel err vs PRPB\n", L);
+  for (double z : {1.5, 2.0, 3.0, 5.0, 8.0}) {
+    const double r[3] = {0.37, 0.21, z};
+    MobilityRun run(Box::periodicXY(real(L), real(L)).bottomWall(0), {{real(r[0]), real(r[1]), real(z)}}, torqueParameters());
+    Mob::Parameters p2 = torqueParameters();
+    p2.zResolution = 2;
+    MobilityRun run2(Box::periodicXY(real(L), real(L)).bottomWall(0), {{real(r[0]), real(r[1]), real(z)}}, p2);
+    const RPBBlocks f = fcmPair(run, 0, 0, true), f2 = fcmPair(run2, 0, 0, true), ref = rpbPeriodized(r, r, L, true),
+                    alone = rotnePragerBlakeSelf(r, 1);
+    const double err = std::fabs(f.tr[0][1] - ref.tr[0][1]) / ref.tr[0][1];
+    const double err2 = std::fabs(f2.tr[0][1] - ref.tr[0][1]) / ref.tr[0][1];
+    std::printf("[ DP-FCM   ]   %.1f  %+.4e %+.4e  %+.4e  (%+.4e)  %.1e  [zResolution 2: %+.4e, %.1e; nz %d -> %d]\n", z,
+                f.tr[0][1] / mut0, -f.tr[1][0] / mut0, ref.tr[0][1] / mut0, alone.tr[0][1] / mut0, err, f2.tr[0][1] / mut0,
+                err2, run.mobility.chosen().grid.z, run2.mobility.chosen().grid.z);
+    EXPECT_GT(f.tr[0][1], 0) << "z " << z;  // rolling sign
+    EXPECT_LT(f.tr[1][0], 0) << "z " << z;
+    EXPECT_GT(ref.tr[0][1], 0) << "z " << z;  // and the reference agrees
+    EXPECT_GT(f.rt[1][0], 0) << "z " << z;    // Ω_y/F_x > 0: pushed along +x̂, it turns as if rolling
+    EXPECT_GT(f2.tr[0][1], 0) << "z " << z;
+    // Magnitude. zResolution 2 (z converged): measured 9.4%, 7.5%, 6.0%, 3.7%, 5.1% below/off PRPB
+    // at z = 1.5, 2, 3, 5, 8 (the blob is not an RPY sphere; SB keeps only the (R/h)⁴ self term):
+    // bound 12%. zResolution 1 (the paper's nz rule): the same plus an absolute z-resolution error
+    // of up to 1.9e-4 μt0 (measured at z = 5, where the coupling is near its periodic minimum,
+    // ~5e-4 μt0, so 36% relative: Fig. 5's "small numerical oscillations" for m = 6): bound
+    // 12% + 3e-4 μt0.
+    EXPECT_LT(err2, 0.12) << "z " << z;
+    EXPECT_LT(std::fabs(f.tr[0][1] - ref.tr[0][1]), 0.12 * ref.tr[0][1] + 3e-4 * mut0) << "z " << z;
+  }
+}
+
+TEST(DoublyPeriodicFCMMobility, SlitPairMobilityIsSymmetricAndChangesSignInTheFarField) {
+  // (1) Reciprocity ν_12 = ν_21ᵀ in a slit, particles at different heights.
+  for (double zeta : {1.0, 2.0}) {
+    Mob::Parameters p;
+    p.support = 6;
+    p.zResolution = zeta;
+    MobilityRun run(Box::periodicXY(24, 24).slit(0, 8), {{real(0.3), real(0.2), real(2.5)}, {real(3.4), real(1.4), real(5.1)}}, p);
+    const RPBBlocks a = fcmPair(run, 0, 1, false), b = fcmPair(run, 1, 0, false);
+    const double asym = blockDiff(a.tt, b.tt, true), big = blockMax(a.tt);
+    std::printf("[ DP-FCM   ] slit H = 8, L = 24, zResolution %g: max|nu_12 - nu_21^T| / max|nu_12| = %.1e\n", zeta, asym / big);
+    // Measured 2.9e-5 (ζ = 1), 3e-7 (ζ = 2); the general bounds of the symmetry tests (L self-adjoint
+    // to the z resolution): 1.5e-3 and 1e-6 / 2e-5 (float).
+    EXPECT_LT(asym / big, zeta == 1 ? 1.5e-3 : (inDouble ? 1e-6 : 2e-5)) << zeta;
+  }
+  // (2) Fig. 10 geometry: both at the midplane z = H/2 = 4 R_h, d along x, H = 8 R_h, L = 128 R_h
+  // (the paper: L = 512). ν_∥ = ν_xx, ν_⊥ = ν_yy. Far field (Liron & Mochon; lubrication, the
+  // depth-averaged flow of a point force is a 2D source dipole): ν = (3H/32πηd²)(2 d̂d̂ − I), so
+  // ν_∥ → +3H/(32πηd²), ν_⊥ → −3H/(32πηd²): ν_⊥ < 0 (backflow) beyond a few R_h.
+  // Periodicity: the k = 0 (net-force) mode adds the same uniform velocity to both components,
+  // u0 = (F/ηL²)(H/4 − E|Z − Z'|/2) (∂²û/∂z² = −f̂/η, no slip at both walls, both blobs at H/2;
+  // Z, Z' ~ the blob's z kernel), subtracted here; the k ≠ 0 images add an isotropic O(H/L²)
+  // constant (square lattice) and O(H d²/L⁴): both cancel in (ν_∥ − ν_⊥)/2, which is compared with
+  // the asymptote times the blob's lubrication weight (1 − 4⟨ζ²⟩/H²)² (force and receiver both
+  // average the Poiseuille profile z(H − z) over the kernel).
+  const double L = 128, H = 8;
+  Mob::Parameters p;
+  p.support = 6;
+  std::printf("[ DP-FCM   ] slit H = %g, L = %g, m = 6, both at z = H/2: d  6 pi eta R nu_par, nu_perp (k=0 removed)  "
+              "(nu_par - nu_perp)/2 / [3H/(32 pi eta d^2) w]\n", H, L);
+  double weight = 0, u0 = 0;
+  std::vector<double> perp;
+  const std::vector<double> ds = {2.5, 3, 4, 5, 6, 8, 16, 24};
+  for (double d : ds) {
+    MobilityRun run(Box::periodicXY(real(L), real(L)).slit(0, real(H)),
+                    {{real(0.37), real(0.21), real(H / 2)}, {real(0.37 + d), real(0.21), real(H / 2)}}, p);
+    if (weight == 0) {
+      const Mob::Chosen& c = run.mobility.chosen();
+      const Spectrum1D sz(c.alpha, c.betaX, 0.0);
+      const int nz = 20000;
+      const double dz = 2 * sz.alpha / nz;
+      double P = 0, e = 0, var = 0;
+      for (int i = 0; i < nz; ++i) {
+        const double zz = -sz.alpha + (i + 0.5) * dz;
+        P += sz.phi(zz) * dz;
+        e += 2 * P * (1 - P) * dz;
+        var += zz * zz * sz.phi(zz) * dz;
+      }
+      u0 = (H / 4 - e / 2) / (L * L);
+      weight = (1 - 4 * var / (H * H)) * (1 - 4 * var / (H * H));
+      std::printf("[ DP-FCM   ]   kernel alpha %.3f: <zeta^2> %.4f, E|Z-Z'| %.4f, weight %.4f, k=0 mode u0 = %.3e (%.1e mu0)\n",
+                  c.alpha, var, e, weight, u0, u0 * 6 * kPi);
+    }
+    const RPBBlocks f = fcmPair(run, 0, 1, false);
+    const double par = f.tt[0][0] - u0, per = f.tt[1][1] - u0, asym = 3 * H / (32 * kPi * d * d);
+    const double ratio = 0.5 * (par - per) / (asym * weight);
+    perp.push_back(per);
+    std::printf("[ DP-FCM   ]   %4.1f  %+.5f %+.5f  %.4f\n", d, par * 6 * kPi, per * 6 * kPi, ratio);
+    EXPECT_GT(par, 0) << d;
+    // Lubrication far field: the next slit mode decays like e^{−4.2 d/H} (2e-4 at d = 2H), the
+    // blob's in-plane shape enters at O((R/d)²): 3% at d ≥ 2H.
+    if (d >= 2 * H) EXPECT_NEAR(ratio, 1, 0.03) << d;
+  }
+  // Sign change of ν_⊥: positive at contact distances, negative (backflow) from d ≳ 4 R_h on
+  // (the guide's reading of Fig. 10; measured: +0.049 μ0 at d = 3, −0.0062 μ0 at d = 4, the zero
+  // between 3 and 4 R_h). The residual periodic constant is ≲ 3H/(16ηL²) = 9e-5 (η = 1 units of
+  // perp), below the −1.5e-4 threshold; |ν_⊥| ≥ 3.3e-4 at d ≥ 4.
+  EXPECT_GT(perp[0], 0);  // d = 2.5
+  EXPECT_GT(perp[1], 0);  // d = 3
+  for (std::size_t i = 0; i < ds.size(); ++i)
+    if (ds[i] >= 4) EXPECT_LT(perp[i], -1.5e-4) << ds[i];
 }
 
 }  // namespace
