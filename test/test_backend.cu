@@ -490,3 +490,21 @@ TEST(Errors, AFailingCudaCallReportsItsTextFileAndLine) {
   expectBackendStillUsable();
 }
 #endif
+
+// bytesInUse sees a 64 MiB buffer come and go (CUDA: the device's used memory, allocated in 2 MiB
+// pages, so within a few MiB; CPU: the library's live allocations, exactly up to the header).
+TEST(Memory, BytesInUseFollowsAllocations) {
+  const std::size_t bytes = std::size_t(64) << 20, slack = std::size_t(8) << 20;
+  const std::size_t before = memory::bytesInUse();
+  std::size_t during = 0;
+  {
+    DeviceBuffer<char> block(bytes);
+    block.fillZero(Stream{});
+    during = memory::bytesInUse();
+  }
+  const std::size_t after = memory::bytesInUse();
+  EXPECT_GE(during, before + bytes);
+  EXPECT_LE(during, before + bytes + slack);
+  EXPECT_LE(after, before + slack);
+  EXPECT_GE(after + slack, before);
+}

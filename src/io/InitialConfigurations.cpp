@@ -47,4 +47,24 @@ std::vector<Real3> cubicLattice(const Box& box, int n, real jitter, std::uint64_
   return r;
 }
 
+std::vector<Real3> squareLayer(const Box& box, int n, real zLow, real zHigh, real jitter, std::uint64_t seed) {
+  require(n > 0, "squareLayer: number of points must be positive, got ", n);
+  require(box.isPeriodic(0) && box.isPeriodic(1), "squareLayer: needs a box periodic in x and y, got ", box.describe());
+  require(zLow <= zHigh, "squareLayer: height range [", zLow, ", ", zHigh, "] is empty");
+  const Real3 L = box.lengths();
+  const int columns = int(std::ceil(std::sqrt(double(n) * L.x / L.y)));
+  const int rows = (n + columns - 1) / columns;
+  const double hx = double(L.x) / columns, hy = double(L.y) / rows;
+  std::mt19937_64 gen(seed);
+  std::uniform_real_distribution<real> offset(-jitter, jitter), height(zLow, zHigh);
+  std::vector<Real3> r;
+  r.reserve(n);
+  for (int k = 0; k < n; ++k) {
+    const double x = (k % columns + 0.5) * hx - L.x / 2, y = (k / columns + 0.5) * hy - L.y / 2;
+    const real dx = offset(gen), dy = offset(gen);
+    r.push_back(Real3{real(x) + dx, real(y) + dy, height(gen)});
+  }
+  return r;
+}
+
 }  // namespace stokesian

@@ -19,6 +19,10 @@ void copyToDevice(void* device, const void* host, std::size_t bytes);
 void copyToHost(void* host, const void* device, std::size_t bytes);
 void copyOnDevice(void* destination, const void* source, std::size_t bytes, const Stream& stream);
 void fillZero(void* device, std::size_t bytes, const Stream& stream);
+// Backend memory in use now, for benchmarks: on CUDA the device's total minus free memory
+// (cudaMemGetInfo: everything on the GPU, this process's context, FFT work areas and other
+// processes included); on the CPU the bytes of the library's live allocations.
+std::size_t bytesInUse();
 }  // namespace memory
 
 template <class T>

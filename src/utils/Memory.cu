@@ -1,4 +1,5 @@
 // Backend memory and streams (see Buffer.h, Stream.h).
+#include <atomic>
 #include <cstdlib>
 #include <cstring>
 #include <utility>
@@ -53,6 +54,11 @@ void copyOnDevice(void* destination, const void* source, std::size_t bytes, cons
 void fillZero(void* device, std::size_t bytes, const Stream& stream) {
   SK_CUDA_CHECK(cudaMemsetAsync(device, 0, bytes, nativeStream(stream)));
 }
+std::size_t bytesInUse() {
+  std::size_t freeBytes = 0, totalBytes = 0;
+  SK_CUDA_CHECK(cudaMemGetInfo(&freeBytes, &totalBytes));
+  return totalBytes - freeBytes;
+}
 }  // namespace memory
 
 Stream Stream::create() {
@@ -72,13 +78,26 @@ void synchronizeDevice() { SK_CUDA_CHECK(cudaDeviceSynchronize()); }
 #else  // CPU backend: device memory is host memory, work is synchronous.
 
 namespace memory {
+// Each block is preceded by one alignment-sized header holding its size (for bytesInUse).
 constexpr std::size_t alignment = 64;
+std::atomic<std::size_t> liveBytes{0};
 void* allocate(std::size_t bytes) {
-  void* p = std::aligned_alloc(alignment, (bytes + alignment - 1) / alignment * alignment);
+  const std::size_t rounded = (bytes + alignment - 1) / alignment * alignment;
+  char* p = static_cast<char*>(std::aligned_alloc(alignment, rounded + alignment));
   if (!p) throw BackendError(detail::concat("aligned_alloc failed asking for ", bytes, " bytes"));
-  return p;
+  std::memcpy(p, &rounded, sizeof rounded);
+  liveBytes += rounded;
+  return p + alignment;
 }
-void release(void* pointer) noexcept { std::free(pointer); }
+void release(void* pointer) noexcept {
+  if (!pointer) return;
+  char* p = static_cast<char*>(pointer) - alignment;
+  std::size_t rounded = 0;
+  std::memcpy(&rounded, p, sizeof rounded);
+  liveBytes -= rounded;
+  std::free(p);
+}
+std::size_t bytesInUse() { return liveBytes.load(); }
 void copyToDevice(void* device, const void* host, std::size_t bytes) { std::memcpy(device, host, bytes); }
 void copyToHost(void* host, const void* device, std::size_t bytes) { std::memcpy(host, device, bytes); }
 void copyOnDevice(void* destination, const void* source, std::size_t bytes, const Stream&) {
