@@ -71,6 +71,19 @@ double System::option(const std::string& name, double fallback) const {
                       [](const std::string& t, std::size_t* used) { return std::stod(t, used); });
 }
 
+std::string System::option(const std::string& name, const std::string& fallback) const {
+  const std::string* text = optionText(unusedArguments_, name);
+  return text ? *text : fallback;
+}
+std::string System::option(const std::string& name, const std::string& fallback,
+                           const std::vector<std::string>& choices) const {
+  const std::string value = option(name, fallback);
+  if (std::find(choices.begin(), choices.end(), value) != choices.end()) return value;
+  std::string list;
+  for (const std::string& c : choices) list += (list.empty() ? "" : ", ") + c;
+  throw InvalidArgument(detail::concat("command line: bad value '", value, "' for ", name, " (one of: ", list, ")"));
+}
+
 void System::requireOnlyOptions(const std::vector<std::string>& known) const {
   for (std::size_t i = 0; i < unusedArguments_.size(); i += 2) {
     const std::string& a = unusedArguments_[i];
