@@ -1,12 +1,36 @@
 #pragma once
 // Small dense-matrix checks shared by the mobility tests (test_grand_mobility, test_ewald_fts,
-// test_dp_fcm_mobility): symmetry, and positive definiteness by Cholesky.
+// test_dp_fcm_mobility), symmetry, and positive definiteness by Cholesky, and the random
+// orthogonal matrices of the Krylov solver tests (test_lanczos, test_gmres).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <random>
 #include <vector>
 
 namespace stokesian::testing {
+
+// A random n x n orthogonal matrix (row-major; columns orthonormal): Gram–Schmidt, twice, on
+// Gaussian columns.
+inline std::vector<double> randomOrthogonal(int n, std::mt19937& gen) {
+  std::normal_distribution<double> normal;
+  std::vector<double> q(std::size_t(n) * n);
+  for (double& x : q) x = normal(gen);
+  auto at = [&](int i, int k) -> double& { return q[std::size_t(i) * n + k]; };
+  for (int k = 0; k < n; ++k) {
+    for (int pass = 0; pass < 2; ++pass)
+      for (int l = 0; l < k; ++l) {
+        double p = 0;
+        for (int i = 0; i < n; ++i) p += at(i, l) * at(i, k);
+        for (int i = 0; i < n; ++i) at(i, k) -= p * at(i, l);
+      }
+    double s = 0;
+    for (int i = 0; i < n; ++i) s += at(i, k) * at(i, k);
+    s = std::sqrt(s);
+    for (int i = 0; i < n; ++i) at(i, k) /= s;
+  }
+  return q;
+}
 
 // Cholesky A = L L^T of the symmetric m x m row-major A (a copy); false if a pivot is <= 0.
 // smallestPivot: min_k L_kk² (it reaches 0 as the matrix loses definiteness).

@@ -18,6 +18,7 @@
 #include "utils/Lanczos.h"
 #include "utils/Launch.h"
 #include "utils/Stream.h"
+#include "DenseMatrixTesting.h"
 
 using namespace stokesian;
 
@@ -92,27 +93,6 @@ double relativeError(const Vector& x, const Vector& reference) {
   return std::sqrt(d) / norm(reference);
 }
 
-// A random orthogonal matrix (columns orthonormal): modified Gram–Schmidt, twice, on Gaussian columns.
-Matrix randomOrthogonal(int n, std::mt19937& gen) {
-  std::normal_distribution<double> normal;
-  Matrix q(std::size_t(n) * n);
-  for (double& x : q) x = normal(gen);
-  auto at = [&](int i, int k) -> double& { return q[std::size_t(i) * n + k]; };
-  for (int k = 0; k < n; ++k) {
-    for (int pass = 0; pass < 2; ++pass)
-      for (int l = 0; l < k; ++l) {
-        double p = 0;
-        for (int i = 0; i < n; ++i) p += at(i, l) * at(i, k);
-        for (int i = 0; i < n; ++i) at(i, k) -= p * at(i, l);
-      }
-    double s = 0;
-    for (int i = 0; i < n; ++i) s += at(i, k) * at(i, k);
-    s = std::sqrt(s);
-    for (int i = 0; i < n; ++i) at(i, k) /= s;
-  }
-  return q;
-}
-
 // A = Q diag(lambda) Q^T, with f(A) v = Q diag(f(lambda)) Q^T v known exactly.
 struct SymmetricMatrix {
   int n;
@@ -141,7 +121,7 @@ struct SymmetricMatrix {
 
 SymmetricMatrix randomSpd(int n, double lo, double hi, std::mt19937& gen) {
   std::uniform_real_distribution<double> u(lo, hi);
-  SymmetricMatrix m{n, randomOrthogonal(n, gen), Vector(n)};
+  SymmetricMatrix m{n, stokesian::testing::randomOrthogonal(n, gen), Vector(n)};
   for (double& l : m.lambda) l = u(gen);
   m.lambda[0] = lo;  // pin the condition number
   m.lambda[1] = hi;
@@ -215,7 +195,7 @@ TEST(Lanczos, DiagonalOperatorMatchesElementwiseSquareRoot) {
     LanczosSqrt solver(n, withTolerance(tolerance), stream);
     op.calls = 0;
     const Sample s = lanczosSqrt(solver, op.matvec(), v);
-    SCOPED_TRACE(testing::Message() << "tolerance " << tolerance << ", " << s.result.iterations << " iterations");
+    SCOPED_TRACE(::testing::Message() << "tolerance " << tolerance << ", " << s.result.iterations << " iterations");
     EXPECT_LT(s.result.relativeChange, tolerance);
     EXPECT_FALSE(s.result.invariantSubspace);
     EXPECT_EQ(op.calls, s.result.iterations);  // one matvec per iteration
@@ -243,7 +223,7 @@ TEST(Lanczos, DenseRandomSpdMatrixErrorFollowsTheTolerance) {
         LanczosSqrt solver(n, withTolerance(tolerance, full), stream);
         const Sample s = lanczosSqrt(solver, op.matvec(), v);
         const double error = relativeError(s.x, reference);
-        SCOPED_TRACE(testing::Message() << "n " << n << (full ? ", full" : ", no") << " reorthogonalisation, "
+        SCOPED_TRACE(::testing::Message() << "n " << n << (full ? ", full" : ", no") << " reorthogonalisation, "
                                         << "tolerance " << tolerance << ": " << s.result.iterations
                                         << " iterations, change " << s.result.relativeChange << ", error " << error);
         EXPECT_LT(s.result.relativeChange, tolerance);
@@ -270,7 +250,7 @@ TEST(Lanczos, IterationsGrowWithTheConditionNumberAndTheCapThrows) {
     const Sample s = lanczosSqrt(solver, op.matvec(), v);
     Vector reference(n);
     for (int i = 0; i < n; ++i) reference[i] = std::sqrt(d[i]) * v[i];
-    SCOPED_TRACE(testing::Message() << "kappa " << kappa << ": " << s.result.iterations << " iterations");
+    SCOPED_TRACE(::testing::Message() << "kappa " << kappa << ": " << s.result.iterations << " iterations");
     EXPECT_GT(s.result.iterations, previousIterations);
     EXPECT_LT(relativeError(s.x, reference), errorBound(1e-4, kappa));
     previousIterations = s.result.iterations;

@@ -11,6 +11,7 @@
 
 #include "utils/Buffer.h"
 #include "utils/Error.h"
+#include "utils/KrylovVectors.h"
 #include "utils/Launch.h"
 
 namespace stokesian {
@@ -20,60 +21,6 @@ namespace {
 // ---- Device vector kernels ---------------------------------------------------------------------
 // Free functions: nvcc's extended lambdas may not be defined in members of a private class (Impl).
 // Vectors are `real`; every dot product and every linear combination accumulates in double.
-
-int ceilDiv(int a, int b) { return (a + b - 1) / b; }
-
-// Batched dot products reduce by folding: each pass sums `foldWidth` values per thread, strided so
-// that neighbouring threads read neighbouring addresses, until one value per vector is left
-// (log_32 n passes, no atomics: the same result on every run and both backends).
-constexpr int foldWidth = 32;
-
-// Doubles of scratch that batchedDot needs for `count` vectors of length n: the first pass
-// writes count * ceil(n/32) partial sums, the second count * ceil(n/32^2); later passes alternate
-// between the two regions (each shorter than the last).
-std::size_t firstFoldSize(int count, int n) { return std::size_t(count) * ceilDiv(n, foldWidth); }
-std::size_t secondFoldSize(int count, int n) {
-  return std::size_t(count) * ceilDiv(ceilDiv(n, foldWidth), foldWidth);
-}
-
-// out[t] for t = k * outLength + c: the sum of in[k * length + i] over i ≡ c (mod outLength).
-void foldSegments(const double* in, int count, int length, double* out, int outLength, const Stream& stream) {
-  parallelFor(count * outLength, SK_LAMBDA(int t) {
-    const int k = t / outLength, c = t - k * outLength;
-    const double* segment = in + std::size_t(k) * length;
-    double s = 0;
-    for (int i = c; i < length; i += outLength) s += segment[i];
-    out[t] = s;
-  }, stream);
-}
-
-// out[k] = a_k · b for the `count` vectors a_k = a + k n (device doubles; the first and second
-// scratch regions hold firstFoldSize and secondFoldSize doubles).
-void batchedDot(const real* a, int count, int n, const real* b, double* out, double* first, double* second,
-                const Stream& stream) {
-  int length = ceilDiv(n, foldWidth);
-  double* target = length == 1 ? out : first;
-  parallelFor(count * length, SK_LAMBDA(int t) {
-    const int k = t / length, c = t - k * length;
-    const real* ak = a + std::size_t(k) * n;
-    double s = 0;
-    for (int i = c; i < n; i += length) s += double(ak[i]) * double(b[i]);
-    target[t] = s;
-  }, stream);
-  bool inFirst = true;
-  while (length > 1) {
-    const int next = ceilDiv(length, foldWidth);
-    double* destination = next == 1 ? out : (inFirst ? second : first);
-    foldSegments(inFirst ? first : second, count, length, destination, next, stream);
-    inFirst = !inFirst;
-    length = next;
-  }
-}
-
-// out = factor · in
-void scaleInto(const real* in, double factor, int n, real* out, const Stream& stream) {
-  parallelFor(n, SK_LAMBDA(int i) { out[i] = real(factor * double(in[i])); }, stream);
-}
 
 // w -= s u, with s on the host
 void subtractScaled(real* w, const real* u, double s, int n, const Stream& stream) {
@@ -85,32 +32,9 @@ void subtractScaledByDeviceScalar(real* w, const real* u, const double* s, int n
   parallelFor(n, SK_LAMBDA(int i) { w[i] = real(double(w[i]) - *s * double(u[i])); }, stream);
 }
 
-// w -= sum_k h[k] V_k over the `count` vectors V_k = V + k n
-void subtractCombination(real* w, const real* V, int count, int n, const double* h, const Stream& stream) {
-  parallelFor(n, SK_LAMBDA(int i) {
-    double s = 0;
-    for (int k = 0; k < count; ++k) s += h[k] * double(V[std::size_t(k) * n + i]);
-    w[i] = real(double(w[i]) - s);
-  }, stream);
-}
-
-// x = sum_k y[k] V_k
-void combination(const real* V, int count, int n, const double* y, real* x, const Stream& stream) {
-  parallelFor(n, SK_LAMBDA(int i) {
-    double s = 0;
-    for (int k = 0; k < count; ++k) s += y[k] * double(V[std::size_t(k) * n + i]);
-    x[i] = real(s);
-  }, stream);
-}
-
 // *out = a[j] + b[j] (one thread)
 void storeSum(const double* a, const double* b, int j, double* out, const Stream& stream) {
   parallelFor(1, SK_LAMBDA(int) { *out = a[j] + b[j]; }, stream);
-}
-
-const Stream& defaultStream() {
-  static const Stream nullStream;  // the null stream: owns nothing, so a static is harmless
-  return nullStream;
 }
 
 constexpr int largestMaxIterations = 1000;  // beyond this the O(m^3) host work per step dominates
@@ -237,7 +161,7 @@ struct LanczosSqrt::Impl {
   void ensureCapacity(int vectors);
   real* vector(int k) { return basis.data() + std::size_t(k) * n; }
   double* firstScratch() { return scratch.data(); }
-  double* secondScratch() { return scratch.data() + firstFoldSize(reductionCount(), n); }
+  double* secondScratch() { return scratch.data() + krylov::firstFoldSize(reductionCount(), n); }
   int reductionCount() const { return parameters.fullReorthogonalization ? capacity : 1; }
   void orthogonalize(int j);
   double squareRootStep(int m);
@@ -270,7 +194,7 @@ void LanczosSqrt::Impl::ensureCapacity(int vectors) {
   basis = std::move(larger);
   capacity = grown;
   const int count = reductionCount();
-  scratch.resize(firstFoldSize(count, n) + secondFoldSize(count, n));
+  scratch.resize(krylov::firstFoldSize(count, n) + krylov::secondFoldSize(count, n));
 }
 
 // Step j of the Lanczos process (0-based: v_j is vector j): w = A v_j on entry; on return w is
@@ -283,19 +207,19 @@ void LanczosSqrt::Impl::orthogonalize(int j) {
     // Two passes of classical Gram–Schmidt against v_0 .. v_j. Pass 1 is the Arnoldi step:
     // h1 = V^T A v_j, whose entries j and j-1 are alpha_j and beta_(j-1) and the rest vanish in
     // exact arithmetic; pass 2 removes what rounding left, so alpha_j = h1[j] + h2[j].
-    batchedDot(basis.data(), j + 1, n, w.data(), h1, firstScratch(), secondScratch(), s);
-    subtractCombination(w.data(), basis.data(), j + 1, n, h1, s);
-    batchedDot(basis.data(), j + 1, n, w.data(), h2, firstScratch(), secondScratch(), s);
-    subtractCombination(w.data(), basis.data(), j + 1, n, h2, s);
+    krylov::batchedDot(basis.data(), j + 1, n, w.data(), h1, firstScratch(), secondScratch(), s);
+    krylov::subtractCombination(w.data(), basis.data(), j + 1, n, h1, s);
+    krylov::batchedDot(basis.data(), j + 1, n, w.data(), h2, firstScratch(), secondScratch(), s);
+    krylov::subtractCombination(w.data(), basis.data(), j + 1, n, h2, s);
     storeSum(h1, h2, j, scalars.data(), s);
   } else {
     // The three-term recurrence in Paige's order: w -= beta_(j-1) v_(j-1); alpha_j = v_j · w;
     // w -= alpha_j v_j.
     if (j > 0) subtractScaled(w.data(), vector(j - 1), beta[j - 1], n, s);
-    batchedDot(vector(j), 1, n, w.data(), scalars.data(), firstScratch(), secondScratch(), s);
+    krylov::batchedDot(vector(j), 1, n, w.data(), scalars.data(), firstScratch(), secondScratch(), s);
     subtractScaledByDeviceScalar(w.data(), vector(j), scalars.data(), n, s);
   }
-  batchedDot(w.data(), 1, n, w.data(), scalars.data() + 1, firstScratch(), secondScratch(), s);
+  krylov::batchedDot(w.data(), 1, n, w.data(), scalars.data() + 1, firstScratch(), secondScratch(), s);
 }
 
 // y = sqrt(T_m) e_1 from T_m = Z diag(lambda) Z^T, as y = Z (sqrt(lambda) * (Z^T e_1)). Z is kept
@@ -332,15 +256,15 @@ double LanczosSqrt::Impl::squareRootStep(int m) {
 LanczosSqrt::Result LanczosSqrt::Impl::finish(int m, double vNorm, real* result, Result r) {
   for (double& c : y) c *= vNorm;
   memory::copyToDevice(coefficients.data(), y.data(), std::size_t(m) * sizeof(double));
-  combination(basis.data(), m, n, coefficients.data(), result, *stream);
+  krylov::addCombination(result, basis.data(), m, n, coefficients.data(), true, *stream);
   r.iterations = m;
   return r;
 }
 
 LanczosSqrt::LanczosSqrt(int size, const Parameters& parameters, const Stream& stream)
     : impl_(std::make_unique<Impl>(size, parameters, stream)) {}
-LanczosSqrt::LanczosSqrt(int size, const Parameters& parameters) : LanczosSqrt(size, parameters, defaultStream()) {}
-LanczosSqrt::LanczosSqrt(int size) : LanczosSqrt(size, Parameters{}, defaultStream()) {}
+LanczosSqrt::LanczosSqrt(int size, const Parameters& parameters) : LanczosSqrt(size, parameters, krylov::defaultStream()) {}
+LanczosSqrt::LanczosSqrt(int size) : LanczosSqrt(size, Parameters{}, krylov::defaultStream()) {}
 LanczosSqrt::~LanczosSqrt() = default;
 LanczosSqrt::LanczosSqrt(LanczosSqrt&&) noexcept = default;
 LanczosSqrt& LanczosSqrt::operator=(LanczosSqrt&&) noexcept = default;
@@ -358,7 +282,7 @@ LanczosSqrt::Result LanczosSqrt::compute(const MatVec& matvec, const real* v, re
 
   // ||v||, then v_1 = v / ||v||.
   double host[2];
-  batchedDot(v, 1, n, v, m.scalars.data() + 1, m.firstScratch(), m.secondScratch(), stream);
+  krylov::batchedDot(v, 1, n, v, m.scalars.data() + 1, m.firstScratch(), m.secondScratch(), stream);
   memory::copyToHost(host, m.scalars.data(), sizeof host);
   const double vNorm = std::sqrt(host[1]);
   require(std::isfinite(vNorm), "LanczosSqrt::compute: the input vector has a non-finite norm (", vNorm, ")");
@@ -366,7 +290,7 @@ LanczosSqrt::Result LanczosSqrt::compute(const MatVec& matvec, const real* v, re
     memory::fillZero(result, std::size_t(n) * sizeof(real), stream);
     return {};
   }
-  scaleInto(v, 1 / vNorm, n, m.vector(0), stream);
+  krylov::scaleInto(v, 1 / vNorm, n, m.vector(0), stream);
 
   m.alpha.clear();
   m.beta.clear();
@@ -420,7 +344,7 @@ LanczosSqrt::Result LanczosSqrt::compute(const MatVec& matvec, const real* v, re
 
     m.beta.push_back(betaJ);
     m.ensureCapacity(iterations + 1);
-    scaleInto(m.w.data(), 1 / betaJ, n, m.vector(j + 1), stream);  // v_(j+1) = w / beta_j
+    krylov::scaleInto(m.w.data(), 1 / betaJ, n, m.vector(j + 1), stream);  // v_(j+1) = w / beta_j
     std::swap(m.y, m.previousY);
   }
 }
