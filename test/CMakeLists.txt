@@ -1,12 +1,14 @@
 # One GoogleTest executable per test/test_*.cu file, each test registered with CTest.
 find_package(GTest REQUIRED)
+# Eigen: dense direct solves in double as references (e.g. test_stokesian_dynamics_solver).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 include(GoogleTest)
 include(StokesianSources)
 file(GLOB STOKESIAN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cu)
 foreach(source IN LISTS STOKESIAN_TEST_SOURCES)
   get_filename_component(name ${source} NAME_WE)
   stokesian_add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main Eigen3::Eigen)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # ctest --parallel runs several OpenMP programs at once: passive waiting keeps the idle threads
   # of one test from spinning on the cores another test needs (oversubscription otherwise costs

@@ -1,0 +1,31 @@
+#pragma once
+// DenseGrandMobility: the free-space FTS grand mobility of FreeSpaceFTSMobility (O(N²) pair blocks
+// of Interactor/GrandMobilityFTS.h, assembled in double on the host) stored as a dense 11N x 11N
+// matrix in the backend's memory and applied by a dense matrix-vector product: the GrandMobility
+// of small unbounded systems (two- and three-sphere problems, references for the SD solver).
+// Memory 121 N² reals: meant for N up to a few hundred.
+#include "Interactor/GrandMobility.h"
+#include "utils/Buffer.h"
+
+namespace stokesian {
+
+class ParticleData;
+
+class DenseGrandMobility : public GrandMobility {
+ public:
+  // Assembles 𝔐 for the current positions and radii of `particles` (an unbounded fluid of
+  // viscosity > 0; spheres must not overlap: FreeSpaceFTSMobility's InvalidArgument otherwise).
+  DenseGrandMobility(ParticleData& particles, double viscosity);
+  // Re-assembles for the current positions and radii.
+  void setConfiguration(ParticleData& particles, double viscosity);
+
+  int numberOfSpheres() const override { return n_; }
+  void applySegments(const real* in, real* out) override;
+
+ private:
+  ParticleData* particles_;
+  int n_ = 0;
+  DeviceBuffer<real> matrix_;  // row-major (11N)², rows and columns in segment order
+};
+
+}  // namespace stokesian

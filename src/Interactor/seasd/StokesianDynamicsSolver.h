@@ -1,0 +1,97 @@
+#pragma once
+// StokesianDynamicsSolver: the Stokesian-dynamics mobility problem of SEASD (Wang & Brady,
+// J. Comput. Phys. 306, 443 (2016), Sec. 4.1, Eqs. (53)-(58); equation numbers are the paper's):
+// given the forces and torques the particles exert on the fluid (F^P, the interparticle and
+// external ones, since F^H + F^P = 0) and an imposed rate of strain E∞, find the particle
+// velocities U - U∞, Ω - Ω∞ and the stresslets S, for the resistance model
+//     R = 𝔐⁻¹ + R^nf                                                               (53)
+// with 𝔐 any GrandMobility (SpectralEwaldFTS: periodic; DenseGrandMobility: free space) and R^nf
+// the pairwise lubrication correction of NearFieldResistance (its FU, FE, SU, SE blocks).
+//
+// The equations in the library's convention (F, T, S exerted ON the fluid, x = [U - U∞; Ω - Ω∞],
+// x_E = -E∞, GrandMobilityFTS.h; the paper's F^H is -F): with the far-field moments F^ff (F and T,
+// 6N) and S^ff (5N),
+//     R^nf_FU x + F^ff = G,   G = F^P - R^nf_FE x_E                                    (55)
+//     [x; x_E] = 𝔐 [F^ff; S^ff]                                                        (56)
+// With R̃ = R^nf_FU + λI, F̂ = F^ff - λx and the projection-like P y = [R̃⁻¹ y_FT; 0] of 11N vectors,
+// (55) gives x = R̃⁻¹(G - F̂) and F^ff = F̂ + λx, and (56) becomes, for y = [F̂; S^ff],
+//     𝔐̃ y = (I - λ𝔐) P [G; 0] + [0; x_E],   𝔐̃ = (I - λ𝔐) P + 𝔐                      (57), (58)
+// [derived: the paper's (57)-(58) with F^{H,ff} = -F^ff, F̃^{H,ff} = -F̂, F̃^P = G]. Then
+//     x = R̃⁻¹(G - F̂),   S = S^ff + R^nf_SU x + R^nf_SE x_E   (the total stresslet).
+// Solution (Sec. 4.1): outer flexible GMRES (utils/GMRES.h) on 𝔐̃, each application of 𝔐̃ one 𝔐
+// product and one inner solve with R̃ (GMRES, block-Jacobi preconditioned: the 6x6 diagonal blocks
+// of R̃ inverted; the paper uses IC0 after reverse Cuthill–McKee ordering, [74] — not done here);
+// two more inner solves (R̃⁻¹G, and x at the end) and one more 𝔐 product (the right-hand side).
+// The inner tolerance is a tenth of the outer one, since 𝔐̃ is applied inexactly.
+// λ = 6πη a_ref (the paper's choice, [62]), a_ref the smallest radius unless given.
+// Outer preconditioner (Sec. 4.2, Eq. (59)): 𝔐̃ approximated block-diagonally, R̃ by its 6x6
+// diagonal blocks and 𝔐 by the isolated-sphere self blocks (diag(1/6πηa, 1/8πηa³, 3/20πηa³);
+// the paper also adds each sphere's own periodic images, an O(a/L) correction that a
+// preconditioner can do without), assembled per sphere by Eq. (58) and inverted exactly (ILU0 of
+// a block-diagonal matrix is its exact inverse): an 11x11 block per sphere, here a 6x6 block and
+// the scalar 20πηa³/3 on the stresslet, since the isolated 𝔐 does not couple them.
+// Failures (ConvergenceError naming the solve, iterations and residual) come from the GMRES
+// solvers; a singular diagonal block of R̃ or of the preconditioner is an InvalidArgument naming
+// the particle.
+#include <array>
+#include <memory>
+
+#include "utils/Buffer.h"
+#include "utils/Vector.h"
+
+namespace stokesian {
+
+class GrandMobility;
+class NearFieldResistance;
+class ParticleData;
+class FlexibleGMRES;
+
+class StokesianDynamicsSolver {
+ public:
+  struct Parameters {
+    double tolerance = 1e-3;      // outer relative residual (the paper's production value)
+    double innerTolerance = 0;    // of the near-field solves; 0: tolerance / 10
+    double lambda = 0;            // λ of Eq. (58); 0: 6πη a_min
+    int restart = 30;             // Krylov dimension of both GMRES
+    int maxIterations = 500;      // outer, over all restarts
+    int maxInnerIterations = 500; // per inner solve
+    bool preconditioned = true;   // the block-diagonal preconditioner of Eq. (59)
+  };
+  using StrainRate = std::array<double, 5>;  // E∞ as a 5-vector (utils/SymmetricTraceless.h)
+  struct Result {
+    int outerIterations = 0;      // 𝔐̃ applications of the outer GMRES
+    int innerIterations = 0;      // of all near-field solves together
+    int innerSolves = 0;
+    double relativeResidual = 0;  // of the outer solve (true residual)
+  };
+
+  StokesianDynamicsSolver(ParticleData& particles, const Parameters& parameters);
+  ~StokesianDynamicsSolver();
+  StokesianDynamicsSolver(StokesianDynamicsSolver&&) noexcept;
+
+  // velocity = U - U∞, angularVelocity = Ω - Ω∞, stresslet = S (5N, total) for the forces F^P and
+  // torques T^P on the fluid (N each), the imposed E∞ (the same for every sphere), the far field
+  // `farField` and near field `nearField` both configured for the particles' current positions,
+  // and the viscosity (> 0; λ's default uses it). Outputs are resized.
+  Result solve(GrandMobility& farField, const NearFieldResistance& nearField, double viscosity,
+               const DeviceBuffer<Real3>& force, const DeviceBuffer<Real3>& torque, const StrainRate& strainRate,
+               DeviceBuffer<Real3>& velocity, DeviceBuffer<Real3>& angularVelocity, DeviceBuffer<real>& stresslet);
+
+  const Parameters& parameters() const { return parameters_; }
+
+ private:
+  void prepare(const NearFieldResistance& nearField, double viscosity);
+  // x = R̃⁻¹ b on 6N-vectors in segment layout [F | T] (device reals).
+  void solveNearField(const NearFieldResistance& nearField, const real* b, real* x, Result& result);
+
+  ParticleData* particles_;
+  Parameters parameters_;
+  double lambda_ = 0;
+  std::unique_ptr<FlexibleGMRES> outer_, inner_;
+  DeviceBuffer<double> nearDiagonalInverse_;   // 36 N: (R̃_ii)⁻¹, row-major
+  DeviceBuffer<double> outerBlockInverse_;     // 36 N + N: the 6x6 and stresslet parts of Eq. (59)
+  DeviceBuffer<double> uw_, ft_, se_, xE_;     // NearFieldResistance's interleaved double vectors
+  DeviceBuffer<real> rhs_, y_, work_, work2_, g_;
+};
+
+}  // namespace stokesian
