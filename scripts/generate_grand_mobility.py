@@ -36,6 +36,12 @@ Each block is reduced to scalar functions of r times the standard two-sphere ten
 Kim & Karrila (Microhydrodynamics, 1991, Ch. 11) with the unit vector d = (x_j - x_i)/|x_j - x_i|
 (from the receiving sphere i to the source j, = -r̂): the scalars are fitted at d = e_z and the
 fit is then verified exactly at a second, generic direction.
+
+Compressible solvent (Sec. 2.3, section "the pressure moment" below): the 12th row/column (pressure
+moment s in, the pressure row -E∞ out) from the potential ψ = 1/r (P = -∇ψ, Eq. (29); Q = P/(16πη),
+Eq. (26)) and Eqs. (28), (31); free space in Cartesian coordinates with all Laplacians, the Ewald
+real space (ψ_R = erfc(ξr)/r, Eq. (34)) through a generic radial ψ, checked against each other; the
+pattern pf_ij = 3 up_ji^T, ps_ij = 3 ep_ji^T and the vanishing wave-space self terms are checked.
 """
 import argparse
 import itertools
@@ -226,13 +232,14 @@ def at_direction(expr, dv, simplify=sp.simplify):
     return sp.expand(simplify(expr.subs({x: -rho * dv[0], y: -rho * dv[1], z: -rho * dv[2], R: rho})))
 
 
-def reduce_to_scalars(blocks, simplify=sp.simplify):
+def reduce_to_scalars(blocks, simplify=sp.simplify, forms_of=None):
     """{scalar name: expression in ρ, ai, aj}; raises if a block is not of its forms. `simplify`:
     sp.expand suffices (and is much faster) for the generic kernel, whose blocks are polynomials in
-    the PHI symbols and 1/ρ."""
+    the PHI symbols and 1/ρ. `forms_of`: the table of tensor forms (default: forms(), FTS)."""
+    forms_of = forms_of or forms
     ez = (0, 0, 1)
     generic = (sp.Rational(2, 7), sp.Rational(3, 7), sp.Rational(6, 7))
-    f_ez, f_gen = forms(ez), forms(generic)
+    f_ez, f_gen = forms_of(ez), forms_of(generic)
     scalars = {}
     for name, block in blocks.items():
         keys = sorted(block)
@@ -300,7 +307,7 @@ def cpp_expression(expr):
     return Printer().doprint(sp.horner(e, wrt=ir)) if e != 0 else "T(0)"
 
 
-def generated_text(results):
+def generated_text(results, pressure=None):
     lines = [BEGIN + " -- do not edit by hand; regenerate with",
              "//       python3 scripts/generate_grand_mobility.py",
              "// 8πη × the scalar functions of r = |x_i - x_j| of every pair block (receiver radius ai, source",
@@ -318,6 +325,8 @@ def generated_text(results):
         for name in SCALAR_ORDER:
             lines.append(f"  s.{name} = {cpp_expression(scalars[name])};")
         lines += ["  return s;", "}"]
+    if pressure is not None:
+        lines += pressure_generated_text(pressure)
     lines.append(END)
     return "\n".join(lines) + "\n"
 
@@ -546,7 +555,7 @@ def xi_power(p):
     return "T(1)" if p == 0 else " * ".join(["xi"] * p) if p > 0 else "T(1) / (" + " * ".join(["xi"] * -p) + ")"
 
 
-def ewald_generated_text(scalars, selfs):
+def ewald_generated_text(scalars, selfs, pressure=None):
     lines = [BEGIN + " -- do not edit by hand; regenerate with",
              "//       python3 scripts/generate_grand_mobility.py",
              "// 8πη × the scalars of the Ewald real-space kernel (E1): s = erfc(ξr) s_free + (ξ/√π) e^{-ξ²r²} Q, in",
@@ -590,8 +599,192 @@ def ewald_generated_text(scalars, selfs):
     for key in ("translation", "rotation", "strain"):
         p, value = selfs[key]
         lines.append(f"  s.{key} = k * {xi_power(p)} * ({laurent_cpp(sp.expand(value * sp.sqrt(sp.pi)))});")
-    lines += ["  return s;", "}", END]
+    lines += ["  return s;", "}"]
+    if pressure is not None:
+        lines += ewald_pressure_generated_text(pressure)
+    lines.append(END)
     return "\n".join(lines) + "\n"
+
+
+# ---- the pressure moment (Sec. 2.3, Eqs. (25)-(34)) ---------------------------------------------------
+#
+# Library signs (as for F, T, S): s_j is the pressure moment sphere j exerts ON the fluid; it is the
+# paper's S_j^H of Eqs. (25)-(28) WITHOUT a sign change (that S^H is already the on-fluid sign: an
+# isolated sphere in an expansion E∞ > 0 is a sink, s = -(16/3)πηa³E∞ < 0, Eqs. (24), (26)). The
+# 12th row is -E∞ (minus the expansion rate ∇·v∞, the trace analogue of the -Ē∞ row), from Eq. (28):
+#     -E∞ = 3 s_i/(16πη ai³) - (3/(4η)) p'(x_i)
+# All fields come from one radial potential ψ (free space ψ = 1/r; Ewald real space ψ_R = erfc(ξr)/r,
+# Eq. (34)): P = -∇ψ (Eq. (29): r/r³), Q = P/(16πη) (Eq. (26), with the sign of erratum E6), and
+#     8πη Q s                         = -½ ∇ψ s                          (velocity of s_j, Eqs. (26)-(27))
+#     8πη (-(3/4η)) p'  from F_j      = (3/2) (1 + aj²∇²/6) ∇ψ·F           (Eqs. (28), (31))
+#     8πη (-(3/4η)) p'  from S_j      = -(3/2) (1 + aj²∇²/10) ∇∇ψ : S      (Eqs. (28), (31))
+# and the receiver operators of Eqs. (13), (15) on 8πη Q s: U = (1 + ai²∇²/6)(-½∇ψ),
+# E = (1 + ai²∇²/10) sym∇(-½∇ψ). The Laplacians vanish for ψ = 1/r off the origin (ψ is harmonic) but
+# not for ψ_R: they are kept, as for J_R, so that the real-space pieces match the wave-space ones of
+# Spectral Ewald (source Laplacians in the spread, receiver ones in the gather) term by term.
+# Only the traceless part of the strain-like tensors survives the 5-vector basis.
+
+PRESSURE_ORDER = ["uq", "eq", "pf", "ps"]
+PRESSURE_DOC = {"uq": "up: U from the pressure moment s_j, d", "eq": "ep: E from s_j, (d d - I/3)",
+                "pf": "pf: pressure row from F_j, d", "ps": "ps: pressure row from S_j, (d d - I/3)"}
+
+
+def pressure_forms(dv):
+    def vector(a):
+        return dv[a]
+
+    def strain(a, b):
+        return dv[a] * dv[b] - sp.Rational(1, 3) * delta(a, b)
+
+    return {"uq": [("uq", vector)], "eq": [("eq", strain)], "pf": [("pf", vector)], "ps": [("ps", strain)]}
+
+
+def traceless(block):
+    tr = sum(block[(a, a)] for a in range(3))
+    return {(a, b): sp.expand(block[(a, b)] - delta(a, b) * tr / 3) for a, b in indices(2)}
+
+
+# (receiver Laplacian coefficient, source Laplacian coefficient) per block
+PRESSURE_LAPLACIANS = {"uq": (sp.Rational(1, 6), 0), "eq": (sp.Rational(1, 10), 0), "pf": (0, sp.Rational(1, 6)),
+                       "ps": (0, sp.Rational(1, 10))}
+
+
+def pressure_base_blocks(psi):
+    """8πη × the four pressure blocks for the potential ψ, without the Faxén/multipole Laplacians."""
+    q = {(a,): sp.expand(-sp.Rational(1, 2) * d(psi, a)) for a in range(3)}
+    up, _ = receiver("u", q, 0)
+    ep, _ = receiver("e", q, 0)
+    pf = {(c,): sp.expand(sp.Rational(3, 2) * d(psi, c)) for c in range(3)}
+    ps = {(a, b): sp.expand(-sp.Rational(3, 2) * d(d(psi, a), b)) for a, b in indices(2)}
+    return {"uq": up, "eq": traceless(ep), "pf": pf, "ps": traceless(ps)}
+
+
+def free_pressure_scalars():
+    """Free space, ψ = 1/R, all Laplacians applied in Cartesian coordinates (the ai²aj² term too)."""
+    blocks = pressure_base_blocks(1 / R)
+    with_lap = {name: with_laplacians(b, *PRESSURE_LAPLACIANS[name]) for name, b in blocks.items()}
+    return reduce_to_scalars(with_lap, forms_of=pressure_forms)
+
+
+def check_pressure_reciprocity(scalars, simplify=sp.expand):
+    """The documented pattern (i ≠ j): pf_ij = 3 up_ji^T and ps_ij = 3 ep_ji^T, i.e. with the radii
+    swapped pf(ai, aj) = -3 uq(aj, ai) (odd form d → -d) and ps(ai, aj) = 3 eq(aj, ai)."""
+    swap = {ai: aj, aj: ai}
+    if simplify(scalars["pf"] + 3 * scalars["uq"].xreplace(swap)) != 0:
+        raise RuntimeError("pressure pattern fails: pf(ai, aj) != -3 uq(aj, ai)")
+    if simplify(scalars["ps"] - 3 * scalars["eq"].xreplace(swap)) != 0:
+        raise RuntimeError("pressure pattern fails: ps(ai, aj) != 3 eq(aj, ai)")
+
+
+def generic_pressure_scalars(free):
+    """The same for a generic radial ψ = PHI[0], the Laplacians applied radially; checked at ψ = 1/ρ."""
+    base = reduce_to_scalars(pressure_base_blocks(PHI[0]), sp.expand, forms_of=pressure_forms)
+    out = {}
+    for name, expr in base.items():
+        ci, cj = PRESSURE_LAPLACIANS[name]
+        psi = sp.expand(PHI[0] + (ci * ai**2 + cj * aj**2) * radial_laplacian(PHI[0]))
+        derivatives = [psi]
+        for _ in range(5):
+            derivatives.append(radial_derivative(derivatives[-1]))
+        out[name] = sp.expand(expr.xreplace({PHI[n]: derivatives[n] for n in range(len(derivatives))}))
+    check_pressure_reciprocity(out)
+    inverse = {PHI[n]: sp.diff(1 / rho, rho, n) for n in range(len(PHI))}
+    for name in PRESSURE_ORDER:
+        if sp.simplify(out[name].xreplace(inverse) - free[name]) != 0:
+            raise RuntimeError(f"generic-ψ derivation of the pressure scalar {name} at ψ = 1/ρ differs")
+    return out
+
+
+def check_pressure_split():
+    """Eq. (34) in real space: ψ_R = erfc(ξr)/r, ∇²ψ_R = (4ξ³/√π) e^{-ξ²r²} for r > 0 (so ψ - ψ_R is the
+    smooth potential of the Gaussian-screened sources; FT: 4π e^{-k²/4ξ²}/k²), ψ_R → 0 at infinity."""
+    psi = sp.erfc(xi * rho) / rho
+    lap = sp.diff(psi, rho, 2) + 2 * sp.diff(psi, rho) / rho
+    if sp.simplify(lap - 4 * xi**3 * sp.exp(-xi**2 * rho**2) / sp.sqrt(sp.pi)) != 0:
+        raise RuntimeError("∇²[erfc(ξr)/r] is not the Gaussian of Eq. (34)")
+    # the Gaussian g = ξ³π^{-3/2} e^{-ξ²r²} has ĝ = e^{-k²/4ξ²}; ∇²(1/r - ψ_R) = -4π g  <=>  FT 4π ĝ/k²
+    if sp.limit(psi, rho, sp.oo) != 0:
+        raise RuntimeError("ψ_R does not vanish at infinity")
+
+
+def ewald_pressure_scalars(generic, free):
+    """{scalar: (p, F, Q)} as ewald_scalars, for ψ_R = erfc(ξρ)/ρ (E1)."""
+    psi = sp.erfc(xi * rho) / rho
+    sub = {PHI[n]: sp.diff(psi, rho, n) for n in range(len(PHI) - 4)}
+    out = {}
+    for name in PRESSURE_ORDER:
+        e = sp.expand(generic[name].xreplace(sub))
+        erfc_part = sp.expand(e.coeff(sp.erfc(xi * rho)))
+        rest = sp.expand(e - erfc_part * sp.erfc(xi * rho))
+        gauss_part = sp.expand(sp.simplify(rest * sp.sqrt(sp.pi) * sp.exp(xi**2 * rho**2) / xi))
+        if gauss_part.has(sp.exp) or gauss_part.has(sp.erfc) or gauss_part.has(sp.pi):
+            raise RuntimeError(f"pressure scalar {name} is not of the form (E1): {gauss_part}")
+        if sp.expand(erfc_part - free[name]) != 0:
+            raise RuntimeError(f"the erfc coefficient of the pressure scalar {name} is not the free-space one")
+        p, F = dimensionless(free[name])
+        q, Q = dimensionless(gauss_part)
+        if q != p - 1:
+            raise RuntimeError(f"{name}: inconsistent dimensions ({p}, {q})")
+        out[name] = (p, F, Q)
+    return out
+
+
+def check_pressure_self_terms(scalars):
+    """[derived] The wave-space self terms of the pressure blocks (the smooth part at ρ = 0, ai = aj = a,
+    as Eq. (37) for translation) all vanish: uq, pf are odd (form d), and eq, ps multiply the
+    direction-dependent form dd - I/3, whose coefficient must vanish at the origin for a smooth
+    field (the smooth ∇∇ψ at 0 is isotropic, killed by the traceless basis). pp has no wave part (a
+    pressure moment makes no pressure: ∇·P = 4πδ, Eq. (31)), so its self block stays 3/(16πηa³)."""
+    for name, (p, F, Q) in scalars.items():
+        at0 = sp.expand(smooth_series(F, Q, 1).xreplace({X: 0, Aj2: Ai2}))
+        if at0 != 0:
+            raise RuntimeError(f"the wave-space self term of the pressure scalar {name} is {at0}, not 0")
+
+
+def pressure_generated_text(free):
+    lines = ["", "// 8πη × the pressure-moment pair scalars (Sec. 2.3; forms in the header comment).",
+             "template <class T>", "struct PairScalarsPressure {"]
+    for name in PRESSURE_ORDER:
+        lines.append(f"  T {name};  // {PRESSURE_DOC[name]}")
+    lines += ["};", "", "// Free space: ψ = 1/r, P = -∇ψ = r/r³ (Eq. (29)), Q = P/(16πη) (Eq. (26)).", "template <class T>",
+              "SK_INLINE PairScalarsPressure<T> freeSpacePairScalarsPressure(T r, T ai, T aj) {",
+              "  const T ir = T(1) / r;", "  const T ai2 = ai * ai, aj2 = aj * aj;", "  (void)ai2; (void)aj2;",
+              "  PairScalarsPressure<T> s;"]
+    for name in PRESSURE_ORDER:
+        lines.append(f"  s.{name} = {cpp_expression(free[name])};")
+    lines += ["  return s;", "}"]
+    return lines
+
+
+def ewald_pressure_generated_text(scalars):
+    lines = ["", "// 8πη × the pressure-moment scalars of the Ewald real-space potential ψ_R = erfc(ξr)/r (Eq. (34)),",
+             "// of the form (E1): s = erfc(ξr) s_free + (ξ/√π) e^{-ξ²r²} Q, as ewaldRealSpacePairScalarsFTS.",
+             "template <class T>",
+             "SK_INLINE PairScalarsPressure<T> ewaldRealSpacePairScalarsPressure(T r, T ai, T aj, T xi) {",
+             "  const PairScalarsPressure<T> f = freeSpacePairScalarsPressure(r, ai, aj);",
+             "  const T X = xi * r, iX = T(1) / X, Ai2 = xi * xi * ai * ai, Aj2 = xi * xi * aj * aj;",
+             "  (void)iX; (void)Ai2; (void)Aj2;",
+             "  const T c = erfc(X), g = exp(-X * X) / sqrt(T(pi));",
+             "  PairScalarsPressure<T> s;"]
+    for name in PRESSURE_ORDER:
+        p, F, Q = scalars[name]
+        lines.append(f"  s.{name} = c * f.{name} + g * {xi_power(p)} * ({laurent_cpp(Q)});")
+    lines += ["  return s;", "}", "",
+              "// 8πη × the smooth part s_free - s of the pressure scalars, Taylor series in X = ξr to X^" + str(SERIES_ORDER) + ",",
+              f"// accurate to < 1e-17 relative for X <= {SERIES_RADIUS}; use ewaldSmoothPairScalarsPressure.",
+              "template <class T>",
+              "SK_INLINE PairScalarsPressure<T> ewaldSmoothPairScalarsPressureSeries(T r, T ai, T aj, T xi) {",
+              "  const T X = xi * r, Ai2 = xi * xi * ai * ai, Aj2 = xi * xi * aj * aj;",
+              "  (void)X; (void)Ai2; (void)Aj2;",
+              "  const T k = T(1) / sqrt(T(pi));",
+              "  PairScalarsPressure<T> s;"]
+    for name in PRESSURE_ORDER:
+        p, F, Q = scalars[name]
+        lines.append(f"  s.{name} = k * {xi_power(p)} * ({laurent_cpp(smooth_series(F, Q, SERIES_ORDER))});")
+    lines += ["  return s;", "}",
+              "// [derived] The wave-space self terms of all pressure blocks vanish (generator-checked): the",
+              "// real-space self block of the pressure row is the isolated sphere's 3/(16πηa³) alone."]
+    return lines
 
 
 def main():
@@ -615,8 +808,19 @@ def main():
         for name in SCALAR_ORDER:
             p, F, Q = ewald[name]
             print(f"ewald: {name} = xi^{p} [erfc(X) ({sp.factor(F)}) + exp(-X^2)/sqrt(pi) ({sp.factor(Q)})]")
-    outputs = [(HEADER, generated_text(results)),
-               (EWALD_HEADER, ewald_generated_text(ewald, self_terms(ewald)))]
+    free_pressure = free_pressure_scalars()
+    check_pressure_reciprocity(free_pressure)
+    check_pressure_split()
+    ewald_pressure = ewald_pressure_scalars(generic_pressure_scalars(free_pressure), free_pressure)
+    check_series_radius(ewald_pressure)
+    check_pressure_self_terms(ewald_pressure)
+    if args.print:
+        for name in PRESSURE_ORDER:
+            p, F, Q = ewald_pressure[name]
+            print(f"pressure: {name} = {sp.factor(free_pressure[name])}; ewald xi^{p} [erfc(X) ({sp.factor(F)}) "
+                  f"+ exp(-X^2)/sqrt(pi) ({sp.factor(Q)})]")
+    outputs = [(HEADER, generated_text(results, free_pressure)),
+               (EWALD_HEADER, ewald_generated_text(ewald, self_terms(ewald), ewald_pressure))]
     stale = 0
     for header, generated in outputs:
         text = header.read_text()

@@ -9,7 +9,10 @@
 //      sum, test/reference/PeriodicRPYEwald.h;
 //  (d) the 11N x 11N matrix is symmetric positive definite (λ = 2, strains 0 and 0.5);
 //  (e) the generated scalars at r → 0, at large r and at ξ → 0; self terms vs Eq. (37);
-//  (f) the float instantiation agrees with double.
+//  (f) the float instantiation agrees with double;
+//  (g) the pressure moment: ξ-independence of the 12th row/column of the reference, its pattern
+//      pf_ij = 3 up_ji^T, ps_ij = 3 ep_ji^T, the large-box limit (free space + the uniform background
+//      term), the generated pressure scalars (series, ξ → 0, float).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -418,4 +421,204 @@ TEST(EwaldRealSpaceFTS, FloatInstantiationAgreesWithDouble) {
   EXPECT_LT(worstReal, 1e-5);
   EXPECT_LT(worstSmooth, 1e-5);
   EXPECT_LT(worstSelf, 1e-5);
+}
+
+// ============================ (g) the pressure moment (SEASD Sec. 2.3) ==========================
+// The 12th row/column (Interactor/GrandMobilityFTS.h; periodic potential of EwaldRealSpaceFTS.h).
+
+namespace {
+double pressureField(const gm::PairScalarsPressure<double>& s, int k) {
+  const double v[4] = {s.uq, s.eq, s.pf, s.ps};
+  return v[k];
+}
+template <class T>
+double pressureFieldT(const gm::PairScalarsPressure<T>& s, int k) {
+  const T v[4] = {s.uq, s.eq, s.pf, s.ps};
+  return double(v[k]);
+}
+constexpr int pressurePower[4] = {2, 3, 2, 3};
+}  // namespace
+
+// ξ-independence of the pressure rows and columns (the generated real space against the wave
+// space written in the reference), the FTS part unchanged, and the documented pattern
+// pf_ij = 3 up_ji^T, ps_ij = 3 ep_ji^T (i = j included), pp_ij = 0 (i ≠ j), pp_ii = 3/(16πηa³).
+TEST(PeriodicFTSEwaldPressure, IsIndependentOfXiAndHasTheDocumentedPattern) {
+  for (double strain : {0.0, 0.3}) {
+    const double L = 12;
+    const Spheres s = randomPeriodicSpheres(6, cell(L, strain), 2.0, 0.35, 0.05, 7);
+    ASSERT_EQ(s.x.size(), 6u);
+    const int n = 6, m = 12 * n, m11 = 11 * n;
+    const double xi0 = std::sqrt(pi) / L;
+    const double factors[3] = {0.6, 1.0, 1.8};
+    std::vector<double> M[3];
+    for (int k = 0; k < 3; ++k) M[k] = ref::PeriodicFTSEwald(cell(L, strain, factors[k] * xi0)).densePressure(s.x, s.a);
+    const std::vector<double> M11 = ref::PeriodicFTSEwald(cell(L, strain, xi0)).dense(s.x, s.a);
+    auto at = [&](int k, int i, int p, int j, int q) { return M[k][std::size_t(12 * i + p) * m + 12 * j + q]; };
+    auto diag = [&](int row) { return std::fabs(M[1][std::size_t(row) * m + row]); };
+    double worst = 0, worstPattern = 0;
+    for (int p = 0; p < m; ++p)
+      for (int q = 0; q < m; ++q) {
+        if (p % 12 != 11 && q % 12 != 11) continue;
+        const double scale = std::sqrt(diag(p) * diag(q));
+        for (int k : {0, 2}) worst = std::max(worst, std::fabs(M[k][std::size_t(p) * m + q] - M[1][std::size_t(p) * m + q]) / scale);
+      }
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        for (int p = 0; p < 11; ++p)
+          for (int q = 0; q < 11; ++q) EXPECT_EQ(at(1, i, p, j, q), M11[std::size_t(11 * i + p) * m11 + 11 * j + q]);
+        for (int c = 0; c < 3; ++c) {
+          EXPECT_EQ(at(1, i, 3 + c, j, 11), 0.0);
+          EXPECT_EQ(at(1, i, 11, j, 3 + c), 0.0);
+        }
+        const double scale = std::sqrt(diag(12 * i + 11) * diag(12 * j + 11));
+        if (i == j) {
+          EXPECT_NEAR(at(1, i, 11, i, 11), 3 / (16 * pi * eta * std::pow(s.a[i], 3)), 1e-15 * scale);
+        } else {
+          EXPECT_EQ(at(1, i, 11, j, 11), 0.0);
+        }
+        for (int c = 0; c < 3; ++c) worstPattern = std::max(worstPattern, std::fabs(at(1, i, 11, j, c) - 3 * at(1, j, c, i, 11)) / scale);
+        for (int k = 0; k < 5; ++k)
+          worstPattern = std::max(worstPattern, std::fabs(at(1, i, 11, j, 6 + k) - 3 * at(1, j, 6 + k, i, 11)) / scale);
+      }
+    std::printf("  strain %.1f: pressure rows/columns max |M(ξ) - M(ξ0)| / sqrt(M_pp M_qq): %.2e; pattern %.2e\n",
+                strain, worst, worstPattern);
+    EXPECT_LT(worst, 1e-12) << "strain " << strain;
+    EXPECT_LT(worstPattern, 1e-13) << "strain " << strain;
+    // the split is not trivial
+    const ref::PeriodicFTSEwald e0(cell(L, strain, 0.6 * xi0)), e2(cell(L, strain, 1.8 * xi0));
+    const auto r0 = e0.realSpacePressure(s.x[0] - s.x[1], s.a[0], s.a[1], false);
+    const auto r2 = e2.realSpacePressure(s.x[0] - s.x[1], s.a[0], s.a[1], false);
+    EXPECT_GT(std::fabs(r0.pf[0] - r2.pf[0]), 1e-4 / (8 * pi * eta));
+  }
+}
+
+// A large cubic box: the pressure blocks approach free space plus the uniform-background term
+// [derived]: ψ = 1/r + (2π/3V) r² + ... (∇²ψ = -4πδ + 4π/V), so P = r/r³ - (4π/3V) r: up gains
+// -r/(12ηV), pf gains +r/(4ηV) (r = x_i - x_j), ep, ps nothing (the correction is isotropic);
+// the next (cubic-harmonic) term is O(r³/L⁵). One sphere: all self couplings vanish by cubic
+// symmetry and pp = 3/(16πηa³) exactly; in a sheared box ep_ii = ps_ii/3 is a nonzero lattice effect.
+TEST(PeriodicFTSEwaldPressure, LargeBoxApproachesFreeSpacePlusTheBackgroundTerm) {
+  const double ai = 1.0, aj = 2.0;
+  const ref::Vec3 r{2.6, -1.9, 1.4};
+  const double rv[3] = {r.x, r.y, r.z};
+  const auto free = gm::pairBlocksPressure(r.x, r.y, r.z, ai, aj, eta);
+  const double scaleU = std::fabs(free.up[0]) + std::fabs(free.up[1]) + std::fabs(free.up[2]);
+  const double scaleP = std::fabs(free.pf[0]) + std::fabs(free.pf[1]) + std::fabs(free.pf[2]);
+  double scaleE = 0;
+  for (int k = 0; k < 5; ++k) scaleE = std::max({scaleE, std::fabs(free.ep[k]), std::fabs(free.ps[k]) / 3});
+  double residual[2] = {0, 0}, background = 0;
+  const double Ls[2] = {40, 80};
+  for (int l = 0; l < 2; ++l) {
+    const double L = Ls[l], V = L * L * L;
+    const auto per = ref::PeriodicFTSEwald(cell(L, 0)).pairPressure(r, ai, aj);
+    for (int c = 0; c < 3; ++c) {
+      residual[l] = std::max({residual[l], std::fabs(per.up[c] - free.up[c] + rv[c] / (12 * eta * V)) / scaleU,
+                              std::fabs(per.pf[c] - free.pf[c] - rv[c] / (4 * eta * V)) / scaleP});
+      if (l == 0) background = std::max(background, std::fabs(rv[c] / (12 * eta * V)) / scaleU);
+    }
+    for (int k = 0; k < 5; ++k)
+      residual[l] = std::max({residual[l], std::fabs(per.ep[k] - free.ep[k]) / scaleE,
+                              std::fabs(per.ps[k] - free.ps[k]) / (3 * scaleE)});
+    std::printf("  L = %.0f: |periodic - free - background| relative: %.2e\n", L, residual[l]);
+  }
+  std::printf("  (the background term itself at L = 40: %.2e; residual ratio L = 40/80: %.1f, L^5 would be 32)\n",
+              background, residual[0] / residual[1]);
+  EXPECT_GT(background, 1e-3);
+  EXPECT_LT(residual[0], 2e-4);
+  EXPECT_GT(residual[0] / residual[1], 25.0);  // O(L^-5): the O(L^-3) background is exact
+  const ref::PeriodicFTSEwald ewald(cell(40, 0));
+  // one sphere
+  const auto self = ewald.pairPressure({0, 0, 0}, ai, ai, true);
+  EXPECT_NEAR(self.pp, 3 / (16 * pi * eta * ai * ai * ai), 1e-15);
+  const double unit = 1 / (8 * pi * eta);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(self.up[c], 0, 1e-14 * unit);
+    EXPECT_NEAR(self.pf[c], 0, 1e-14 * unit);
+  }
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_NEAR(self.ep[k], 0, 1e-14 * unit);
+    EXPECT_NEAR(self.ps[k], 0, 1e-14 * unit);
+  }
+  const ref::PeriodicFTSEwald sheared(cell(12, 0.5));
+  const auto s2 = sheared.pairPressure({0, 0, 0}, ai, ai, true);
+  double ep = 0;
+  for (int k = 0; k < 5; ++k) {
+    ep = std::max(ep, std::fabs(s2.ep[k]));
+    EXPECT_NEAR(s2.ps[k], 3 * s2.ep[k], 1e-14 * unit);
+  }
+  EXPECT_GT(ep, 1e-6 * unit);
+  std::printf("  sheared box L = 12, strain 0.5: |ep_ii| = %.3e / (8πη)\n", ep / unit);
+}
+
+// The generated pressure scalars: series = difference for the smooth part, ξ → 0 gives free space,
+// the real-space pair blocks keep the pattern pf_ij = 3 up_ji^T, ps_ij = 3 ep_ji^T, and the float
+// instantiation agrees with double.
+TEST(EwaldRealSpacePressure, SeriesDifferenceLimitPatternAndFloat) {
+  double worst = 0, worstAbove = 0;
+  const double xi = 0.8;
+  for (double ai : {0.2, 1.0, 1.5})
+    for (double aj : {0.4, 1.25})
+      for (double X = 0.25; X <= 1.0; X += 0.125) {
+        const double r = X / xi;
+        const auto series = gm::ewaldSmoothPairScalarsPressureSeries(r, ai, aj, xi);
+        const auto difference = gm::detail::difference(gm::freeSpacePairScalarsPressure(r, ai, aj),
+                                                       gm::ewaldRealSpacePairScalarsPressure(r, ai, aj, xi));
+        const double A = xi * xi * std::max(ai, aj) * std::max(ai, aj);
+        for (int k = 0; k < 4; ++k) {
+          const double e = std::fabs(pressureField(series, k) - pressureField(difference, k)) /
+                           (std::pow(xi, pressurePower[k]) * (1 + A * A));
+          worst = std::max(worst, e);
+          if (X >= gm::ewaldSmoothSeriesSwitch) worstAbove = std::max(worstAbove, e);
+        }
+      }
+  std::printf("  pressure: series vs difference %.2e (X >= switch: %.2e)\n", worst, worstAbove);
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_LT(worstAbove, 5e-14);
+  // ξ → 0
+  const auto small = gm::ewaldRealSpacePairScalarsPressure(3.0, 0.7, 1.2, 1e-9);
+  const auto free = gm::freeSpacePairScalarsPressure(3.0, 0.7, 1.2);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(pressureField(small, k), pressureField(free, k), 1e-12) << k;
+  // the pattern on the real-space blocks
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal;
+  for (int trial = 0; trial < 20; ++trial) {
+    const double ai = 0.5 + 1.5 * std::fabs(normal(rng)), aj = 0.5 + 1.5 * std::fabs(normal(rng));
+    double v[3] = {normal(rng), normal(rng), normal(rng)};
+    const double nv = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), r = (ai + aj) * (1.01 + 2 * std::fabs(normal(rng)));
+    for (double& c : v) c *= r / nv;
+    const auto ij = gm::ewaldRealSpacePairBlocksPressure(v[0], v[1], v[2], ai, aj, 0.4, eta);
+    const auto ji = gm::ewaldRealSpacePairBlocksPressure(-v[0], -v[1], -v[2], aj, ai, 0.4, eta);
+    double largest = 0;
+    for (int c = 0; c < 3; ++c) largest = std::max({largest, std::fabs(ij.pf[c]), std::fabs(ij.up[c])});
+    for (int k = 0; k < 5; ++k) largest = std::max({largest, std::fabs(ij.ps[k]), std::fabs(ij.ep[k])});
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(ij.pf[c], 3 * ji.up[c], 1e-14 * largest);
+    for (int k = 0; k < 5; ++k) EXPECT_NEAR(ij.ps[k], 3 * ji.ep[k], 1e-14 * largest);
+  }
+  // float
+  double worstReal = 0, worstSmooth = 0;
+  for (double x : {0.1, 0.5, 1.3})
+    for (double ai : {0.5, 1.0, 2.0})
+      for (double aj : {0.5, 2.0}) {
+        for (double r = (ai + aj) * 1.001; x * r < 6; r *= 1.07) {
+          const auto d = gm::ewaldRealSpacePairScalarsPressure(r, ai, aj, x);
+          const auto f0 = gm::freeSpacePairScalarsPressure(r, ai, aj);
+          const auto f = gm::ewaldRealSpacePairScalarsPressure(float(r), float(ai), float(aj), float(x));
+          for (int k = 0; k < 4; ++k)
+            worstReal = std::max(worstReal, std::fabs(pressureFieldT(f, k) - pressureField(d, k)) /
+                                                (std::fabs(pressureField(f0, k)) + std::pow(r, -pressurePower[k])));
+        }
+        for (double X = 0; X < 4; X += 0.05) {
+          const double r = X / x;
+          const auto d = gm::ewaldSmoothPairScalarsPressure(r, ai, aj, x);
+          const auto f = gm::ewaldSmoothPairScalarsPressure(float(r), float(ai), float(aj), float(x));
+          const double A = x * x * std::max(ai, aj) * std::max(ai, aj);
+          for (int k = 0; k < 4; ++k) {
+            const double scale = std::pow(x, pressurePower[k]) * (1 + A * A) * std::max(1.0, std::pow(X, -pressurePower[k]));
+            worstSmooth = std::max(worstSmooth, std::fabs(pressureFieldT(f, k) - pressureField(d, k)) / scale);
+          }
+        }
+      }
+  std::printf("  pressure float vs double: real-space %.2e, smooth %.2e\n", worstReal, worstSmooth);
+  EXPECT_LT(worstReal, 1e-5);
+  EXPECT_LT(worstSmooth, 1e-5);
 }

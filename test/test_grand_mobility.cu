@@ -7,7 +7,10 @@
 //  (d) reciprocity (radius swap) for unequal radii;
 //  (e) an independent check: Faxén operators applied by finite differences to the hand-written
 //      field of one sphere;
-//  (f) bad input is refused with messages naming the value.
+//  (f) bad input is refused with messages naming the value;
+//  (g) the compressible pressure moment (Sec. 2.3): the 12th row/column against finite differences
+//      of the hand-written P = r/r³ and Q, the documented asymmetry pf_ij = 3 up_ji^T, ps_ij = 3 ep_ji^T
+//      (diag(1,..,1,1/3)𝔐 symmetric), the isolated sphere in a uniform expansion (Eqs. (24), (28)).
 // Plus the 5-vector basis of utils/SymmetricTraceless.h and the `real` instantiation.
 #include <gtest/gtest.h>
 
@@ -522,4 +525,200 @@ TEST(FreeSpaceFTSMobility, BadInputIsRefusedWithTheCulpritNamed) {
   const FreeSpaceFTSMobility empty({}, {}, 1.0);
   EXPECT_TRUE(empty.dense().empty());
   EXPECT_TRUE(empty.apply({}, {}, {}).U.empty());
+}
+
+// ============================ (g) the compressible pressure moment (SEASD Sec. 2.3) ==============
+// Interactor/GrandMobilityFTS.h "The compressible-solvent pressure moment": s on the fluid, the
+// 12th row -E∞ = 3 s_i/(16πηa_i³) - (3/4η) p'(x_i) (Eq. (28)), Q = r/(16πη r³) (Eq. (26)),
+// p' from Eq. (31) with P = r/r³ (Eq. (29)).
+
+namespace {
+
+// P(r) = r/r³, Eq. (29), written out.
+Vec stokesletPressureVector(const Vec& r) {
+  const double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2], r3 = r2 * std::sqrt(r2);
+  return {r[0] / r3, r[1] / r3, r[2] / r3};
+}
+
+}  // namespace
+
+// Independent check: the blocks against finite differences of P and Q (Eqs. (26), (29)). The
+// pressure of F and S on sphere j is p = (1/4π)[(1 + aj²∇²/6) P·F - (1 + aj²∇²/10) ∂_a P_b S_ab],
+// with ∂P and the Laplacians by finite differences of the hand-written P; the row is -(3/4η) p.
+// The U and E rows of s_j: (1 + ai²∇²/6) Q s and (1 + ai²∇²/10) sym∇(Q s) by finite differences.
+TEST(GrandMobilityPressure, BlocksMatchFiniteDifferencesOfTheStokesletPressureAndTheSourceField) {
+  std::mt19937 rng(77);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(0.3, 2.5);
+  for (int trial = 0; trial < 6; ++trial) {
+    const double ai = uniform(rng), aj = uniform(rng);
+    const double r = (ai + aj) * (trial < 2 ? 1.0001 : 1 + 2 * uniform(rng));
+    const Vec n = randomUnitVector(rng);
+    const Vec xj{0.3, -0.2, 0.1}, xi{r * n[0] + 0.3, r * n[1] - 0.2, r * n[2] + 0.1};
+    const Vec F{normal(rng), normal(rng), normal(rng)};
+    double S[5];
+    for (double& c : S) c = normal(rng);
+    double Smat[3][3];
+    symmetricTracelessToMatrix(S, Smat);
+    const double s = normal(rng);
+    const double h = 0.01 * (r - aj);
+    auto rel = [&](const Vec& x) { return Vec{x[0] - xj[0], x[1] - xj[1], x[2] - xj[2]}; };
+    // the pressure of F and of S (separately, for their own Laplacian coefficients)
+    const FieldOf<1> pressureF = [&](const Vec& x) {
+      const Vec P = stokesletPressureVector(rel(x));
+      return std::array<double, 1>{(P[0] * F[0] + P[1] * F[1] + P[2] * F[2]) / (4 * pi)};
+    };
+    const Field P = [&](const Vec& x) { return stokesletPressureVector(rel(x)); };
+    const FieldOf<1> pressureS = [&](const Vec& x) {
+      double sum = 0;
+      for (int a = 0; a < 3; ++a) {
+        const Vec dP = partial(P, x, a, h);  // ∂_a P_b
+        for (int b = 0; b < 3; ++b) sum += dP[b] * Smat[a][b];
+      }
+      return std::array<double, 1>{-sum / (4 * pi)};
+    };
+    const double pF = pressureF(xi)[0] + aj * aj / 6 * laplacian(pressureF, xi, h)[0];
+    const double pS = pressureS(xi)[0] + aj * aj / 10 * laplacian(pressureS, xi, h)[0];
+    const double row = -3 / (4 * eta) * (pF + pS);
+    // the source field of s
+    const Field v = [&](const Vec& x) {
+      const Vec P = stokesletPressureVector(rel(x));
+      return Vec{P[0] * s / (16 * pi * eta), P[1] * s / (16 * pi * eta), P[2] * s / (16 * pi * eta)};
+    };
+    const Vec value = v(xi), lap = laplacian(v, xi, h);
+    Vec U{};
+    for (int a = 0; a < 3; ++a) U[a] = value[a] + ai * ai / 6 * lap[a];
+    const FieldOf<5> strain = [&](const Vec& x) { return strainRate(v, x, h); };
+    const Sym e0 = strain(xi), lapE = laplacian(strain, xi, h);
+
+    const auto b = gm::pairBlocksPressure(xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2], ai, aj, eta);
+    double Ub[3] = {0, 0, 0}, Eb[5] = {0, 0, 0, 0, 0}, Pb = 0;
+    gm::addPressureBlocksTimesMoments(b, F.data(), S, s, Ub, Eb, Pb);
+    double scale = std::fabs(Pb);
+    for (int a = 0; a < 3; ++a) scale = std::max(scale, std::fabs(Ub[a]));
+    for (int q = 0; q < 5; ++q) scale = std::max(scale, std::fabs(Eb[q]));
+    const double tol = 1e-7 * scale;
+    double worst = std::fabs(row - Pb);
+    EXPECT_NEAR(row, Pb, tol) << "trial " << trial << " ai=" << ai << " aj=" << aj << " r=" << r;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(U[a], Ub[a], tol) << "trial " << trial;
+      worst = std::max(worst, std::fabs(U[a] - Ub[a]));
+    }
+    for (int q = 0; q < 5; ++q) {
+      const double E = e0[q] + ai * ai / 10 * lapE[q];
+      EXPECT_NEAR(E, Eb[q], tol) << "trial " << trial << " e" << q + 1;
+      worst = std::max(worst, std::fabs(E - Eb[q]));
+    }
+    std::printf("  pressure: ai=%.3f aj=%.3f r=%.4f: largest difference / largest entry %.1e\n", ai, aj, r,
+                worst / scale);
+  }
+}
+
+// The documented pattern of the 12N x 12N operator (GrandMobilityFTS.h): the FTS part is dense();
+// for i ≠ j pf_ij = 3 up_ji^T, ps_ij = 3 ep_ji^T, pp_ij = 0; pt = wp = 0; pp_ii = 3/(16πηa_i³);
+// so 𝔐 is not symmetric, but diag(1, ..., 1, 1/3) 𝔐 is. applyWithPressure = dense · moments.
+TEST(GrandMobilityPressure, OperatorHasTheDocumentedAsymmetryAndMatchesApply) {
+  const Spheres sp = randomSpheres(9, 9.0, 0.4, 1.3, 0.05, 11);
+  ASSERT_EQ(sp.x.size(), 9u);
+  const int n = 9, m = 12 * n, m11 = 11 * n;
+  const FreeSpaceFTSMobility mobility(sp.x, sp.a, eta);
+  const std::vector<double> M = mobility.denseWithPressure(), M11 = mobility.dense();
+  ASSERT_EQ(M.size(), std::size_t(m) * m);
+  double largest = 0;
+  for (double v : M) largest = std::max(largest, std::fabs(v));
+  auto at = [&](int i, int p, int j, int q) { return M[std::size_t(12 * i + p) * m + 12 * j + q]; };
+  double asymmetry = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      for (int p = 0; p < 11; ++p)
+        for (int q = 0; q < 11; ++q) EXPECT_EQ(at(i, p, j, q), M11[std::size_t(11 * i + p) * m11 + 11 * j + q]);
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(at(i, 3 + c, j, 11), 0.0);  // wp
+        EXPECT_EQ(at(i, 11, j, 3 + c), 0.0);  // pt
+      }
+      if (i == j) {
+        EXPECT_NEAR(at(i, 11, i, 11), 3 / (16 * pi * eta * std::pow(sp.a[i], 3)), 1e-15 * largest);
+        for (int q = 0; q < 11; ++q) {
+          EXPECT_EQ(at(i, 11, i, q), 0.0);
+          EXPECT_EQ(at(i, q, i, 11), 0.0);
+        }
+        continue;
+      }
+      EXPECT_EQ(at(i, 11, j, 11), 0.0);
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(at(i, 11, j, c), 3 * at(j, c, i, 11), 1e-14 * largest);
+      for (int k = 0; k < 5; ++k) EXPECT_NEAR(at(i, 11, j, 6 + k), 3 * at(j, 6 + k, i, 11), 1e-14 * largest);
+      for (int q = 0; q < 11; ++q) asymmetry = std::max(asymmetry, std::fabs(at(i, 11, j, q) - at(j, q, i, 11)));
+    }
+  EXPECT_GT(asymmetry, 1e-3 * largest);  // not symmetric (documented)
+  // diag(1, ..., 1, 1/3) 𝔐 is symmetric
+  auto weight = [](int row) { return row % 12 == 11 ? 1.0 / 3 : 1.0; };
+  for (int r = 0; r < m; ++r)
+    for (int c = 0; c < m; ++c)
+      EXPECT_NEAR(weight(r) * M[std::size_t(r) * m + c], weight(c) * M[std::size_t(c) * m + r], 1e-14 * largest);
+  // apply
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal;
+  std::vector<Double3> F(n), T(n);
+  std::vector<Sym> S(n);
+  std::vector<double> s(n), x(m);
+  for (int i = 0; i < n; ++i) {
+    F[i] = {normal(rng), normal(rng), normal(rng)};
+    T[i] = {normal(rng), normal(rng), normal(rng)};
+    for (double& c : S[i]) c = normal(rng);
+    s[i] = normal(rng);
+    const double column[12] = {F[i].x, F[i].y, F[i].z, T[i].x, T[i].y, T[i].z,
+                               S[i][0], S[i][1], S[i][2], S[i][3], S[i][4], s[i]};
+    for (int q = 0; q < 12; ++q) x[12 * i + q] = column[q];
+  }
+  const auto v = mobility.applyWithPressure(F, T, S, s);
+  ASSERT_EQ(v.P.size(), std::size_t(n));
+  for (int i = 0; i < n; ++i) {
+    double y[12] = {};
+    for (int p = 0; p < 12; ++p)
+      for (int c = 0; c < m; ++c) y[p] += M[std::size_t(12 * i + p) * m + c] * x[c];
+    const double got[12] = {v.U[i].x, v.U[i].y, v.U[i].z, v.W[i].x, v.W[i].y, v.W[i].z,
+                            v.E[i][0], v.E[i][1], v.E[i][2], v.E[i][3], v.E[i][4], v.P[i]};
+    for (int p = 0; p < 12; ++p) EXPECT_NEAR(got[p], y[p], 1e-12 * (1 + std::fabs(y[p]))) << i << "," << p;
+  }
+  // zero pressure moments reproduce apply()
+  const auto v0 = mobility.applyWithPressure(F, T, S, std::vector<double>(n, 0.0));
+  const auto vf = mobility.apply(F, T, S);
+  for (int i = 0; i < n; ++i) {
+    EXPECT_EQ(v0.U[i].x, vf.U[i].x);
+    EXPECT_EQ(v0.E[i][2], vf.E[i][2]);
+  }
+  stokesian::testing::expectInvalidArgument([&] { mobility.applyWithPressure(F, T, S, {1.0}); },
+                                            {"9 spheres", "1 pressure moments"});
+}
+
+// Physics of Eqs. (24), (26), (28): in a uniform expansion E∞ the isolated pressure moment
+// s = -(16/3)πηa³E∞ is exactly what makes the pressure row -E∞ for a lone sphere, and the
+// velocity it induces at another sphere is the sink flow -(1/3)a³E∞ r/r³ of Eq. (24) (with the
+// Faxén correction, which vanishes for a harmonic field).
+TEST(GrandMobilityPressure, IsolatedPressureMomentIsTheSinkOfAUniformExpansion) {
+  const double Einf = 0.37, a = 0.8;
+  const FreeSpaceFTSMobility one({{0, 0, 0}}, {a}, eta);
+  const double s = -16.0 / 3 * pi * eta * a * a * a * Einf;
+  const auto v = one.applyWithPressure({{0, 0, 0}}, {{0, 0, 0}}, {Sym{}}, {s});
+  EXPECT_NEAR(v.P[0], -Einf, 1e-15);
+  const Double3 xb{2.1, -1.3, 0.6};
+  const FreeSpaceFTSMobility two({{0, 0, 0}, xb}, {a, 1.1}, eta);
+  const auto w = two.applyWithPressure(std::vector<Double3>(2), std::vector<Double3>(2), std::vector<Sym>(2), {s, 0.0});
+  const double r = std::sqrt(xb.x * xb.x + xb.y * xb.y + xb.z * xb.z), c = -a * a * a * Einf / (3 * r * r * r);
+  EXPECT_NEAR(w.U[1].x, c * xb.x, 1e-15);
+  EXPECT_NEAR(w.U[1].y, c * xb.y, 1e-15);
+  EXPECT_NEAR(w.U[1].z, c * xb.z, 1e-15);
+  EXPECT_EQ(w.W[1].x, 0.0);
+  EXPECT_EQ(w.P[1], 0.0);  // a pressure moment makes no pressure
+}
+
+TEST(GrandMobilityPressure, RealInstantiationAgreesWithDouble) {
+  const auto d = gm::pairBlocksPressure(1.9, -2.2, 0.7, 0.8, 1.6, eta);
+  const auto f = gm::pairBlocksPressure<real>(real(1.9), real(-2.2), real(0.7), real(0.8), real(1.6), real(eta));
+  const double* pd = &d.up[0];
+  const real* pf = &f.up[0];
+  double largest = 0;
+  for (int k = 0; k < 17; ++k) largest = std::max(largest, std::fabs(pd[k]));
+  const double tol = (stokesian::testing::singlePrecision ? 2e-6 : 1e-14) * largest;
+  for (int k = 0; k < 17; ++k) EXPECT_NEAR(double(pf[k]), pd[k], tol) << k;
 }

@@ -10,7 +10,10 @@
 //  (f) the real-space image sum (r_c + skin > half the box) equals the neighbour-list matrix where
 //      both apply, and with r_c of several box lengths the whole operator still meets the tolerance;
 //  (d) spread and the real-space-approach gather are adjoint; that wave-space operator is symmetric;
-//  (e) bad input is rejected with a message naming the value.
+//  (e) bad input is rejected with a message naming the value;
+//  (g) the pressure option (Parameters::pressure): e∞,r of U, Ω, E and of the pressure row against
+//      the reference's densePressure (wave space vs P, and the whole operator at the tolerance);
+//      with the option on, apply() is unchanged.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -451,4 +454,292 @@ TEST(SpectralEwaldFTS, BadInputIsRejectedNamingTheValue) {
   DeviceBuffer<real> S(15), E;
   F.fillZero(), T.fillZero(), S.fillZero();
   EXPECT_NE(messageOf([&] { se.apply(F, T, S, U, W, E); }).find("2 torques for 3 particles"), std::string::npos);
+}
+
+// ============================ (g) the pressure moment (Parameters::pressure) =====================
+// The 12th row/column (Interactor/GrandMobilityFTS.h, SEASD Sec. 2.3) against the reference's
+// densePressure on the baseline case, with random unit pressure moments s_i = ±1.
+
+namespace {
+
+std::vector<double> unitPressureMoments(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<double> s(n);
+  for (double& v : s) v = (rng() % 2) ? 1.0 : -1.0;
+  return s;
+}
+
+// 12 per sphere: [U, Ω, E, P] = 𝔐 [F, T, S, s] by the reference (wave space alone at ξ, or all).
+std::vector<double> referencePressureProduct(const Baseline& b, const std::vector<double>& s, bool waveOnly, double xi) {
+  ref::PeriodicFTSEwald::Parameters p = ref::PeriodicFTSEwald::box(b.box);
+  p.viscosity = eta;
+  p.xi = xi;
+  const ref::PeriodicFTSEwald ewald(p);
+  const std::vector<ref::Vec3> x = positions(b);
+  const std::size_t n = x.size();
+  std::vector<double> moments(12 * n), y(12 * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int q = 0; q < 11; ++q) moments[12 * i + q] = b.moments[11 * i + q];
+    moments[12 * i + 11] = s[i];
+  }
+  if (waveOnly) {
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) {
+        double e[11][11];
+        ref::PeriodicFTSEwald::toMatrix(ewald.waveSpace(x[i] - x[j], b.a[i], b.a[j]), e);
+        const double* m = &moments[12 * j];
+        for (int r = 0; r < 11; ++r)
+          for (int c = 0; c < 11; ++c) y[12 * i + r] += e[r][c] * m[c];
+        const auto w = ewald.waveSpacePressure(x[i] - x[j], b.a[i], b.a[j]);
+        for (int c = 0; c < 3; ++c) y[12 * i + c] += w.up[c] * m[11], y[12 * i + 11] += w.pf[c] * m[c];
+        for (int k = 0; k < 5; ++k) y[12 * i + 6 + k] += w.ep[k] * m[11], y[12 * i + 11] += w.ps[k] * m[6 + k];
+      }
+    return y;
+  }
+  const std::vector<double> M = ewald.densePressure(x, b.a);
+  for (std::size_t r = 0; r < 12 * n; ++r)
+    for (std::size_t c = 0; c < 12 * n; ++c) y[r] += M[r * 12 * n + c] * moments[c];
+  return y;
+}
+
+const std::vector<double>& fullPressureReference(double strain) {
+  static std::map<double, std::vector<double>> cache;
+  auto it = cache.find(strain);
+  if (it == cache.end())
+    it = cache.emplace(strain, referencePressureProduct(baseline(strain, 11), unitPressureMoments(50, 4), false, 0)).first;
+  return it->second;
+}
+
+struct PressureErrors {
+  Errors fts;
+  double P = 0;        // e∞,r (Eq. (78)) of the pressure row: max_i |ΔP_i|/|P_i*|
+  double Pscaled = 0;  // max_i |ΔP_i| / max_i |P_i*| (a scalar row has unluckily small P_i*)
+  double max() const { return std::max(fts.max(), P); }
+};
+
+PressureErrors pressureErrors(const std::vector<double>& got, const std::vector<double>& want) {
+  const std::size_t n = want.size() / 12;
+  std::vector<double> g11, w11;
+  PressureErrors e;
+  double largest = 0, worst = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int q = 0; q < 11; ++q) g11.push_back(got[12 * i + q]), w11.push_back(want[12 * i + q]);
+    e.P = std::max(e.P, std::fabs(got[12 * i + 11] - want[12 * i + 11]) / std::fabs(want[12 * i + 11]));
+    largest = std::max(largest, std::fabs(want[12 * i + 11]));
+    worst = std::max(worst, std::fabs(got[12 * i + 11] - want[12 * i + 11]));
+  }
+  e.Pscaled = worst / largest;
+  e.fts = errors(g11, w11);
+  return e;
+}
+
+// SE with the pressure option: 12 per sphere.
+std::vector<double> runSEPressure(const Baseline& b, const std::vector<double>& s, SpectralEwaldFTS::Parameters p, Part part,
+                                  SpectralEwaldFTS::Chosen* chosen = nullptr) {
+  p.pressure = true;
+  System system{System::Parameters{7, 0, "warning"}};
+  const int n = int(b.x.size());
+  ParticleData particles(system, n);
+  particles.setPositions(b.x);
+  particles.setRadii(std::vector<real>(b.a.begin(), b.a.end()));
+  SpectralEwaldFTS se(p);
+  se.setConfiguration(particles, b.box, eta);
+  std::vector<Real3> F(n), T(n);
+  std::vector<real> S(5 * n), sp(n);
+  for (int i = 0; i < n; ++i) {
+    const double* m = &b.moments[11 * i];
+    F[i] = {real(m[0]), real(m[1]), real(m[2])};
+    T[i] = {real(m[3]), real(m[4]), real(m[5])};
+    for (int k = 0; k < 5; ++k) S[5 * i + k] = real(m[6 + k]);
+    sp[i] = real(s[i]);
+  }
+  DeviceBuffer<Real3> dF, dT, U, W;
+  DeviceBuffer<real> dS, dsp, E, P;
+  dF.copyFromHost(F), dT.copyFromHost(T), dS.copyFromHost(S), dsp.copyFromHost(sp);
+  if (part == Part::wave)
+    se.applyWaveSpaceWithPressure(dF, dT, dS, dsp, U, W, E, P);
+  else if (part == Part::real)
+    se.applyRealSpaceWithPressure(dF, dT, dS, dsp, U, W, E, P);
+  else
+    se.applyWithPressure(dF, dT, dS, dsp, U, W, E, P);
+  if (chosen) *chosen = se.chosen();
+  const std::vector<Real3> u = U.toHost(), w = W.toHost();
+  const std::vector<real> e = E.toHost(), pr = P.toHost();
+  std::vector<double> y;
+  for (int i = 0; i < n; ++i) {
+    for (double v : {u[i].x, u[i].y, u[i].z, w[i].x, w[i].y, w[i].z}) y.push_back(v);
+    for (int k = 0; k < 5; ++k) y.push_back(e[5 * i + k]);
+    y.push_back(pr[i]);
+  }
+  return y;
+}
+
+}  // namespace
+
+// Wave space alone at M = 64, ξa₁ = 0.1, m = √(πP) (the setting of Fig. 2b) with the pressure
+// moments: e∞,r of every row, the pressure row P included, decays exponentially in P.
+TEST(SpectralEwaldFTSPressure, WaveSpaceErrorDecaysExponentiallyInP) {
+  const double xi = 0.1;
+  const std::vector<double> s = unitPressureMoments(50, 4);
+  for (double strain : {0.0, 0.5}) {
+    const Baseline b = baseline(strain, 11);
+    const std::vector<double> want = referencePressureProduct(b, s, true, xi);
+    std::printf("pressure, strain %.1f, M = 64, xi a1 = 0.1: e_inf,r of the wave-space part\n", strain);
+    std::printf("   P   hybrid U    hybrid W    hybrid E    hybrid P  (P scaled) | real-space-approach E, P\n");
+    std::map<int, PressureErrors> hybrid;
+    for (int P : {5, 7, 9, 11, 13, 15}) {
+      SpectralEwaldFTS::Parameters p;
+      p.grid = 64, p.support = P, p.xi = xi, p.rCut = 5;
+      const PressureErrors eh = pressureErrors(runSEPressure(b, s, p, Part::wave), want);
+      p.faxen = SpectralEwaldFTS::Faxen::realSpace;
+      const PressureErrors er = pressureErrors(runSEPressure(b, s, p, Part::wave), want);
+      hybrid[P] = eh;
+      std::printf("  %2d  %.3e  %.3e  %.3e  %.3e (%.3e) | %.3e  %.3e\n", P, eh.fts.U, eh.fts.W, eh.fts.E, eh.P, eh.Pscaled,
+                  er.fts.E, er.P);
+    }
+    const double floor = doublePrecision ? 1e-12 : 3e-5;
+    for (int P : {5, 7, 9, 11}) {
+      if (hybrid[P].max() < 10 * floor) continue;
+      EXPECT_LT(hybrid[P + 2].max(), hybrid[P].max() / 3) << "P = " << P << ", strain " << strain;
+    }
+    // U, Ω, E as for FTS; the pressure row is as accurate relative to its scale (max_i |P_i*|), but
+    // its per-sphere e∞,r is ~20x larger: a scalar row has spheres with unluckily small |P_i*|
+    EXPECT_LE(hybrid[13].fts.max(), 1e-4) << "strain " << strain;
+    EXPECT_LE(hybrid[13].Pscaled, 1e-4) << "strain " << strain;
+    EXPECT_LE(hybrid[13].P, 1e-3) << "strain " << strain;
+  }
+}
+
+// The whole operator with the pressure option at automatic parameters: e∞,r of U, Ω, E and of the
+// pressure row against the reference meet the requested tolerance (baseline, γ = 0 and 0.5).
+TEST(SpectralEwaldFTSPressure, WholeOperatorMeetsTheTolerance) {
+  const std::vector<double> tolerances = doublePrecision ? std::vector<double>{1e-3, 1e-5} : std::vector<double>{1e-3, 1e-4};
+  const std::vector<double> s = unitPressureMoments(50, 4);
+  for (double strain : {0.0, 0.5}) {
+    const Baseline b = baseline(strain, 11);
+    const std::vector<double>& want = fullPressureReference(strain);
+    for (double tol : tolerances) {
+      SpectralEwaldFTS::Parameters p;
+      p.tolerance = tol;
+      SpectralEwaldFTS::Chosen c;
+      const PressureErrors e = pressureErrors(runSEPressure(b, s, p, Part::whole, &c), want);
+      std::printf("pressure, strain %.1f tolerance %.0e: xi a1 = %.3f r_c = %.2f M = %d P = %d | e U %.2e W %.2e E %.2e P %.2e\n",
+                  strain, tol, c.xi, c.rCut, c.grid, c.support, e.fts.U, e.fts.W, e.fts.E, e.P);
+      EXPECT_LE(e.fts.max(), tol) << "strain " << strain << " tolerance " << tol;
+      EXPECT_LE(e.P, tol) << "strain " << strain << " tolerance " << tol;
+    }
+  }
+}
+
+// The option changes nothing for FTS users: with it on, apply() gives what it gives with it off, and
+// applyWithPressure(s = 0) the same U, Ω, E; with the option off applyWithPressure is refused.
+TEST(SpectralEwaldFTSPressure, OffChangesNothingAndOnAgreesWithoutMoments) {
+  const Baseline b = baseline(0.5, 11);
+  SpectralEwaldFTS::Parameters p;
+  p.tolerance = 1e-4;
+  const SERun off = runSE(b, p, Part::whole);
+  p.pressure = true;
+  const SERun on = runSE(b, p, Part::whole);
+  const std::vector<double> zero = runSEPressure(b, std::vector<double>(50, 0.0), p, Part::whole);
+  std::vector<double> zero11;
+  for (int i = 0; i < 50; ++i)
+    for (int q = 0; q < 11; ++q) zero11.push_back(zero[12 * i + q]);
+  const Errors e1 = errors(on.y, off.y), e2 = errors(zero11, off.y);
+  std::printf("pressure on vs off, apply(): %.1e; applyWithPressure(s = 0) vs apply(): %.1e\n", e1.max(), e2.max());
+  EXPECT_LE(e1.max(), doublePrecision ? 1e-13 : 1e-6);
+  EXPECT_LE(e2.max(), doublePrecision ? 1e-13 : 1e-6);
+  // refused when off, and on a wrong size
+  System system{System::Parameters{7, 0, "warning"}};
+  ParticleData particles(system, 50);
+  particles.setPositions(b.x);
+  particles.setRadii(std::vector<real>(b.a.begin(), b.a.end()));
+  p.pressure = false;
+  SpectralEwaldFTS se(p);
+  se.setConfiguration(particles, b.box, eta);
+  DeviceBuffer<Real3> F(50), T(50), U, W;
+  DeviceBuffer<real> S(250), sp(50), E, P;
+  F.fillZero(system.stream()), T.fillZero(system.stream()), S.fillZero(system.stream()), sp.fillZero(system.stream());
+  EXPECT_NE(messageOf([&] { se.applyWithPressure(F, T, S, sp, U, W, E, P); }).find("pressure moment is off"), std::string::npos);
+  p.pressure = true;
+  SpectralEwaldFTS se2(p);
+  se2.setConfiguration(particles, b.box, eta);
+  DeviceBuffer<real> few(3);
+  EXPECT_NE(messageOf([&] { se2.applyWithPressure(F, T, S, few, U, W, E, P); }).find("3 pressure moments for 50"),
+            std::string::npos);
+}
+
+// The documented asymmetry (GrandMobilityFTS.h): pf_ij = 3 up_ji^T, ps_ij = 3 ep_ji^T, so with the
+// pressure row weighted by 1/3 the operator is symmetric. With the real-space-approach gather (the
+// exact adjoint of spread) this holds for the SE operator to rounding, wave space and real space
+// alike: y·D𝔐x = x·D𝔐y with D = diag(1, ..., 1, 1/3), while y·𝔐x ≠ x·𝔐y.
+TEST(SpectralEwaldFTSPressure, OperatorHasTheDocumentedAsymmetry) {
+  const Baseline b = baseline(0.5, 3);
+  System system{System::Parameters{7, 0, "warning"}};
+  const int n = int(b.x.size());
+  ParticleData particles(system, n);
+  particles.setPositions(b.x);
+  particles.setRadii(std::vector<real>(b.a.begin(), b.a.end()));
+  SpectralEwaldFTS::Parameters p;
+  p.grid = 24, p.support = 9, p.xi = 0.4, p.rCut = 6, p.faxen = SpectralEwaldFTS::Faxen::realSpace, p.pressure = true;
+  SpectralEwaldFTS se(p);
+  se.setConfiguration(particles, b.box, eta);
+  std::mt19937 rng(8);
+  std::normal_distribution<double> normal;
+  struct Moments {
+    std::vector<Real3> F, T;
+    std::vector<real> S, s;
+  };
+  auto random = [&] {
+    Moments m;
+    m.F.resize(n), m.T.resize(n), m.S.resize(5 * n), m.s.resize(n);
+    for (int i = 0; i < n; ++i) {
+      m.F[i] = {real(normal(rng)), real(normal(rng)), real(normal(rng))};
+      m.T[i] = {real(normal(rng)), real(normal(rng)), real(normal(rng))};
+      for (int k = 0; k < 5; ++k) m.S[5 * i + k] = real(normal(rng));
+      m.s[i] = real(normal(rng));
+    }
+    return m;
+  };
+  const Moments x = random(), y = random();
+  for (int part = 0; part < 2; ++part) {
+    std::vector<double> out[2];
+    for (int k = 0; k < 2; ++k) {
+      const Moments& m = k == 0 ? x : y;
+      DeviceBuffer<Real3> dF(m.F), dT(m.T), U, W;
+      DeviceBuffer<real> dS(m.S), ds(m.s), E, P;
+      if (part == 0)
+        se.applyWaveSpaceWithPressure(dF, dT, dS, ds, U, W, E, P);
+      else
+        se.applyRealSpaceWithPressure(dF, dT, dS, ds, U, W, E, P);
+      const std::vector<Real3> u = U.toHost(), w = W.toHost();
+      const std::vector<real> e = E.toHost(), pr = P.toHost();
+      for (int i = 0; i < n; ++i) {
+        for (double v : {u[i].x, u[i].y, u[i].z, w[i].x, w[i].y, w[i].z}) out[k].push_back(v);
+        for (int q = 0; q < 5; ++q) out[k].push_back(e[5 * i + q]);
+        out[k].push_back(pr[i]);
+      }
+    }
+    // inner products: weighted (D) and plain
+    auto inner = [&](const Moments& m, const std::vector<double>& o, double pressureWeight, double& magnitude) {
+      double sum = 0;
+      magnitude = 0;
+      for (int i = 0; i < n; ++i) {
+        const double v[12] = {m.F[i].x, m.F[i].y, m.F[i].z, m.T[i].x, m.T[i].y, m.T[i].z,
+                              m.S[5 * i], m.S[5 * i + 1], m.S[5 * i + 2], m.S[5 * i + 3], m.S[5 * i + 4], m.s[i]};
+        for (int q = 0; q < 12; ++q) {
+          const double t = v[q] * o[12 * i + q] * (q == 11 ? pressureWeight : 1.0);
+          sum += t, magnitude += std::fabs(t);
+        }
+      }
+      return sum;
+    };
+    double m1, m2;
+    const double yx = inner(y, out[0], 1.0 / 3, m1), xy = inner(x, out[1], 1.0 / 3, m2);
+    const double yxPlain = inner(y, out[0], 1.0, m1), xyPlain = inner(x, out[1], 1.0, m2);
+    const double scale = std::max(m1, m2);
+    std::printf("%s: |y.D M x - x.D M y| / scale %.1e; unweighted %.1e\n", part == 0 ? "wave space" : "real space",
+                std::fabs(yx - xy) / scale, std::fabs(yxPlain - xyPlain) / scale);
+    EXPECT_NEAR(yx, xy, (doublePrecision ? 1e-11 : 1e-4) * scale) << "part " << part;
+    EXPECT_GT(std::fabs(yxPlain - xyPlain), 1e-3 * scale) << "part " << part;
+  }
 }

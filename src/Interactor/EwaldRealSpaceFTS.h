@@ -41,6 +41,23 @@
 //
 // Valid, like the free-space blocks, for non-overlapping spheres |r| > ai + aj (images included).
 //
+// Pressure moment (SEASD Sec. 2.3; definitions and the 12th row/column in GrandMobilityFTS.h). All
+// pressure blocks are operators on one scalar potential ψ (P = -∇ψ, 16πη Q = P): free space ψ = 1/r;
+// periodic, with k = 0 excluded (Eqs. (32)-(33), sign per erratum E6: a uniform background sink
+// balances the sources, the mean pressure gradient balances the forces),
+//     ψ(r) = (4π/V) Σ_{k≠0} k⁻² e^{ik·r} = Σ_p erfc(ξ|r + R_p|)/|r + R_p| + (4π/V) Σ_{k≠0} k⁻² e^{-k²/4ξ²} e^{ik·r}
+// (Eq. (34) times 4π/V; its constant -π/(Vξ²) is dropped, only ∇ψ is used), i.e. ψ_R = erfc(ξr)/r,
+// p = 0 included for i ≠ j (erratum E5). The receiver (1 + ai²∇²/c) and source (1 + aj²∇²/c)
+// Laplacians, zero for ψ = 1/r off the origin, are kept on ψ_R and on the wave part alike (the sum is
+// unchanged): the generator writes ewaldRealSpacePairScalarsPressure in the form (E1) and the smooth
+// part's series, as above. Self terms [derived]: the continuum wave-space self terms (the smooth part
+// at r = 0, the analogue of Eq. (37)) of up, pf (odd) and ep, ps (the coefficient of dd - I/3 at the
+// origin; the smooth ∇∇ψ is isotropic there) are all zero, generator-checked, and the pressure moment
+// makes no pressure (no pp wave part); so the real-space pressure self block is the isolated sphere's
+// pp = 3/(16πηa³) alone (ewaldRealSpaceSelfBlocksPressure; SEASD Sec. 3.3 puts "the self-part of the
+// pressure Faxén law [Eq. (28)]" into the real-space matrix). The periodic 12N operator keeps the
+// free-space pattern pf_ij = 3 up_ji^T, ps_ij = 3 ep_ji^T (test_ewald_fts).
+//
 // Regenerate the generated part with `python3 scripts/generate_grand_mobility.py` (about a minute;
 // `--check` tells whether it is up to date). Templated on T; tested in double and float.
 #include "Interactor/GrandMobilityFTS.h"
@@ -120,6 +137,39 @@ SK_INLINE EwaldSelfScalarsFTS<T> ewaldWaveSpaceSelfScalarsFTS(T a, T xi) {
   s.strain = k * xi * xi * xi * ((Ai2*((T(108) / T(25))*Ai2 + T(-168) / T(25)) + T(4)));
   return s;
 }
+
+// 8πη × the pressure-moment scalars of the Ewald real-space potential ψ_R = erfc(ξr)/r (Eq. (34)),
+// of the form (E1): s = erfc(ξr) s_free + (ξ/√π) e^{-ξ²r²} Q, as ewaldRealSpacePairScalarsFTS.
+template <class T>
+SK_INLINE PairScalarsPressure<T> ewaldRealSpacePairScalarsPressure(T r, T ai, T aj, T xi) {
+  const PairScalarsPressure<T> f = freeSpacePairScalarsPressure(r, ai, aj);
+  const T X = xi * r, iX = T(1) / X, Ai2 = xi * xi * ai * ai, Aj2 = xi * xi * aj * aj;
+  (void)iX; (void)Ai2; (void)Aj2;
+  const T c = erfc(X), g = exp(-X * X) / sqrt(T(pi));
+  PairScalarsPressure<T> s;
+  s.uq = c * f.uq + g * xi * xi * ((-T(2) / T(3)*Ai2*X) + (-iX));
+  s.eq = c * f.eq + g * xi * xi * xi * ((-T(4) / T(5)*Ai2*(X * X) + T(-2)) + (-T(3)*(iX * iX)));
+  s.pf = c * f.pf + g * xi * xi * ((T(2)*Aj2*X) + (T(3)*iX));
+  s.ps = c * f.ps + g * xi * xi * xi * ((-T(12) / T(5)*Aj2*(X * X) + T(-6)) + (-T(9)*(iX * iX)));
+  return s;
+}
+
+// 8πη × the smooth part s_free - s of the pressure scalars, Taylor series in X = ξr to X^48,
+// accurate to < 1e-17 relative for X <= 1; use ewaldSmoothPairScalarsPressure.
+template <class T>
+SK_INLINE PairScalarsPressure<T> ewaldSmoothPairScalarsPressureSeries(T r, T ai, T aj, T xi) {
+  const T X = xi * r, Ai2 = xi * xi * ai * ai, Aj2 = xi * xi * aj * aj;
+  (void)X; (void)Ai2; (void)Aj2;
+  const T k = T(1) / sqrt(T(pi));
+  PairScalarsPressure<T> s;
+  s.uq = k * xi * xi * ((X*((T(2) / T(3))*Ai2 + (X * X)*(-T(2) / T(3)*Ai2 + (X * X)*((T(1) / T(3))*Ai2 + (X * X)*(-T(1) / T(9)*Ai2 + (X * X)*((T(1) / T(36))*Ai2 + (X * X)*(-T(1) / T(180)*Ai2 + (X * X)*((T(1) / T(1080))*Ai2 + (X * X)*(-T(1) / T(7560)*Ai2 + (X * X)*((T(1) / T(60480))*Ai2 + (X * X)*(-T(1) / T(544320)*Ai2 + (X * X)*((T(1) / T(5443200))*Ai2 + (X * X)*(-T(1) / T(59875200)*Ai2 + (X * X)*((T(1) / T(718502400))*Ai2 + (X * X)*(-T(1) / T(9340531200)*Ai2 + (X * X)*((T(1) / T(130767436800))*Ai2 + (X * X)*(-T(1) / T(1961511552000)*Ai2 + (X * X)*((T(1) / T(31384184832000))*Ai2 + (X * X)*(-T(1) / T(533531142144000)*Ai2 + (X * X)*((T(1.04128046457241509748E-16))*Ai2 + (X * X)*(-T(5.48042349774955314464E-18)*Ai2 + (X * X)*((T(2.74021174887477657232E-19))*Ai2 + (X * X)*(-T(1.30486273755941741539E-20)*Ai2 + (X * X)*((T(5.93119426163371552450E-22))*Ai2 + (X * X)*(T(1.57884496760436083172E-24) - T(2.57878011375378935848E-23)*Ai2) + T(-3.78586867763854182415E-23)) + T(8.69908491706278276927E-22)) + T(-1.91177563874984412022E-20)) + T(4.01006597396308766681E-19)) + T(-8.00984972748011613447E-18)) + T(1) / T(6580217419776000)) + T(-1) / T(366148823040000)) + T(1) / T(21576627072000)) + T(-1) / T(1351263513600)) + T(1) / T(90291801600)) + T(-1) / T(6466521600)) + T(1) / T(498960000)) + T(-1) / T(41731200)) + T(1) / T(3810240)) + T(-1) / T(383040)) + T(1) / T(42840)) + T(-1) / T(5400)) + T(1) / T(780)) + T(-1) / T(132)) + T(1) / T(27)) + T(-1) / T(7)) + T(2) / T(5)) + T(-2) / T(3))));
+  s.eq = k * xi * xi * xi * (((X * X)*((T(4) / T(5))*Ai2 + (X * X)*(-T(4) / T(5)*Ai2 + (X * X)*((T(2) / T(5))*Ai2 + (X * X)*(-T(2) / T(15)*Ai2 + (X * X)*((T(1) / T(30))*Ai2 + (X * X)*(-T(1) / T(150)*Ai2 + (X * X)*((T(1) / T(900))*Ai2 + (X * X)*(-T(1) / T(6300)*Ai2 + (X * X)*((T(1) / T(50400))*Ai2 + (X * X)*(-T(1) / T(453600)*Ai2 + (X * X)*((T(1) / T(4536000))*Ai2 + (X * X)*(-T(1) / T(49896000)*Ai2 + (X * X)*((T(1) / T(598752000))*Ai2 + (X * X)*(-T(1) / T(7783776000)*Ai2 + (X * X)*((T(1) / T(108972864000))*Ai2 + (X * X)*(-T(1) / T(1634592960000)*Ai2 + (X * X)*((T(1) / T(26153487360000))*Ai2 + (X * X)*(-T(1) / T(444609285120000)*Ai2 + (X * X)*((T(1) / T(8002967132160000))*Ai2 + (X * X)*(-T(6.57650819729946377357E-18)*Ai2 + (X * X)*((T(3.28825409864973188678E-19))*Ai2 + (X * X)*(-T(1.56583528507130089847E-20)*Ai2 + (X * X)*((T(7.11743311396045862940E-22))*Ai2 + (X * X)*(T(3.03385895735739924527E-24) - T(3.09453613650454723017E-23)*Ai2) + T(-7.26268685098005982592E-23)) + T(1.66578221816095840263E-21)) + T(-3.65361566516636876309E-20)) + T(7.64710255499937648089E-19)) + T(-1.52382507010597331339E-17)) + T(1) / T(3467952423936000)) + T(-1) / T(193535806464000)) + T(1) / T(11442150720000)) + T(-1) / T(719220902400)) + T(1) / T(48259411200)) + T(-1) / T(3472761600)) + T(1) / T(269438400)) + T(-1) / T(22680000)) + T(1) / T(2086560)) + T(-1) / T(211680)) + T(1) / T(23940)) + T(-1) / T(3060)) + T(1) / T(450)) + T(-1) / T(78)) + T(2) / T(33)) + T(-2) / T(9)) + T(4) / T(7)) + T(-4) / T(5))));
+  s.pf = k * xi * xi * ((X*(-T(2)*Aj2 + (X * X)*(T(2)*Aj2 + (X * X)*(-Aj2 + (X * X)*((T(1) / T(3))*Aj2 + (X * X)*(-T(1) / T(12)*Aj2 + (X * X)*((T(1) / T(60))*Aj2 + (X * X)*(-T(1) / T(360)*Aj2 + (X * X)*((T(1) / T(2520))*Aj2 + (X * X)*(-T(1) / T(20160)*Aj2 + (X * X)*((T(1) / T(181440))*Aj2 + (X * X)*(-T(1) / T(1814400)*Aj2 + (X * X)*((T(1) / T(19958400))*Aj2 + (X * X)*(-T(1) / T(239500800)*Aj2 + (X * X)*((T(1) / T(3113510400))*Aj2 + (X * X)*(-T(1) / T(43589145600)*Aj2 + (X * X)*((T(1) / T(653837184000))*Aj2 + (X * X)*(-T(1) / T(10461394944000)*Aj2 + (X * X)*((T(1) / T(177843714048000))*Aj2 + (X * X)*(-T(1) / T(3201186852864000)*Aj2 + (X * X)*((T(1.64412704932486594339E-17))*Aj2 + (X * X)*(-T(8.22063524662432971696E-19)*Aj2 + (X * X)*((T(3.91458821267825224617E-20))*Aj2 + (X * X)*(-T(1.77935827849011465735E-21)*Aj2 + (X * X)*((T(7.73634034126136807543E-23))*Aj2 + T(-4.73653490281308249516E-24)) + T(1.13576060329156254724E-22)) + T(-2.60972547511883483078E-21)) + T(5.73532691624953236067E-20)) + T(-1.20301979218892630004E-18)) + T(2.40295491824403484034E-17)) + T(-1) / T(2193405806592000)) + T(1) / T(122049607680000)) + T(-1) / T(7192209024000)) + T(1) / T(450421171200)) + T(-1) / T(30097267200)) + T(1) / T(2155507200)) + T(-1) / T(166320000)) + T(1) / T(13910400)) + T(-1) / T(1270080)) + T(1) / T(127680)) + T(-1) / T(14280)) + T(1) / T(1800)) + T(-1) / T(260)) + T(1) / T(44)) + T(-1) / T(9)) + T(3) / T(7)) + T(-6) / T(5)) + T(2))));
+  s.ps = k * xi * xi * xi * (((X * X)*((T(12) / T(5))*Aj2 + (X * X)*(-T(12) / T(5)*Aj2 + (X * X)*((T(6) / T(5))*Aj2 + (X * X)*(-T(2) / T(5)*Aj2 + (X * X)*((T(1) / T(10))*Aj2 + (X * X)*(-T(1) / T(50)*Aj2 + (X * X)*((T(1) / T(300))*Aj2 + (X * X)*(-T(1) / T(2100)*Aj2 + (X * X)*((T(1) / T(16800))*Aj2 + (X * X)*(-T(1) / T(151200)*Aj2 + (X * X)*((T(1) / T(1512000))*Aj2 + (X * X)*(-T(1) / T(16632000)*Aj2 + (X * X)*((T(1) / T(199584000))*Aj2 + (X * X)*(-T(1) / T(2594592000)*Aj2 + (X * X)*((T(1) / T(36324288000))*Aj2 + (X * X)*(-T(1) / T(544864320000)*Aj2 + (X * X)*((T(1) / T(8717829120000))*Aj2 + (X * X)*(-T(1) / T(148203095040000)*Aj2 + (X * X)*((T(1) / T(2667655710720000))*Aj2 + (X * X)*(-T(1.97295245918983913207E-17)*Aj2 + (X * X)*((T(9.86476229594919566035E-19))*Aj2 + (X * X)*(-T(4.69750585521390269540E-20)*Aj2 + (X * X)*((T(2.13522993418813758882E-21))*Aj2 + (X * X)*(T(9.10157687207219773580E-24) - T(9.28360840951364169052E-23)*Aj2) + T(-2.17880605529401794778E-22)) + T(4.99734665448287520788E-21)) + T(-1.09608469954991062893E-19)) + T(2.29413076649981294427E-18)) + T(-4.57147521031791994016E-17)) + T(1) / T(1155984141312000)) + T(-1) / T(64511935488000)) + T(1) / T(3814050240000)) + T(-1) / T(239740300800)) + T(1) / T(16086470400)) + T(-1) / T(1157587200)) + T(1) / T(89812800)) + T(-1) / T(7560000)) + T(1) / T(695520)) + T(-1) / T(70560)) + T(1) / T(7980)) + T(-1) / T(1020)) + T(1) / T(150)) + T(-1) / T(26)) + T(2) / T(11)) + T(-2) / T(3)) + T(12) / T(7)) + T(-12) / T(5))));
+  return s;
+}
+// [derived] The wave-space self terms of all pressure blocks vanish (generator-checked): the
+// real-space self block of the pressure row is the isolated sphere's 3/(16πηa³) alone.
 // ===== END GENERATED
 
 // Below X = ξr = ewaldSmoothSeriesSwitch the smooth part is taken from its Taylor series (its
@@ -187,6 +237,43 @@ SK_INLINE PairBlocksFTS<T> ewaldRealSpaceSelfBlocksFTS(T a, T xi, T eta) {
   }
   for (int k = 0; k < 5; ++k) b.es[k][k] -= w.es[k][k];
   return b;
+}
+
+
+// ---- pressure moment ---------------------------------------------------------------------------
+
+namespace detail {
+template <class T>
+SK_INLINE PairScalarsPressure<T> difference(const PairScalarsPressure<T>& a, const PairScalarsPressure<T>& b) {
+  PairScalarsPressure<T> d;
+  d.uq = a.uq - b.uq, d.eq = a.eq - b.eq, d.pf = a.pf - b.pf, d.ps = a.ps - b.ps;
+  return d;
+}
+}  // namespace detail
+
+// 8πη × the smooth part s_free - s of the pressure scalars (the continuum wave-space kernel with the
+// Laplacians), stable for all r >= 0 (series below ewaldSmoothSeriesSwitch, as for FTS).
+template <class T>
+SK_INLINE PairScalarsPressure<T> ewaldSmoothPairScalarsPressure(T r, T ai, T aj, T xi) {
+  if (xi * r < T(ewaldSmoothSeriesSwitch)) return ewaldSmoothPairScalarsPressureSeries(r, ai, aj, xi);
+  return detail::difference(freeSpacePairScalarsPressure(r, ai, aj), ewaldRealSpacePairScalarsPressure(r, ai, aj, xi));
+}
+
+// The real-space Ewald pressure coupling (one image, |r| > ai + aj): the ψ_R analogue of
+// pairBlocksPressure (pp = 0).
+template <class T>
+SK_INLINE PairBlocksPressure<T> ewaldRealSpacePairBlocksPressure(T rx, T ry, T rz, T ai, T aj, T xi, T eta) {
+  const T r = sqrt(rx * rx + ry * ry + rz * rz);
+  const T d[3] = {-rx / r, -ry / r, -rz / r};
+  return pressureBlocksFromScalars(ewaldRealSpacePairScalarsPressure(r, ai, aj, xi), d, T(1) / (T(8) * T(pi) * eta));
+}
+
+// The real-space self block of the pressure row/column: the isolated sphere (pp = 3/(16πηa³)); the
+// wave-space self terms vanish [derived, see the top], so xi does not enter.
+template <class T>
+SK_INLINE PairBlocksPressure<T> ewaldRealSpaceSelfBlocksPressure(T a, T xi, T eta) {
+  (void)xi;
+  return selfBlocksPressure(a, eta);
 }
 
 }  // namespace stokesian::grandmobility

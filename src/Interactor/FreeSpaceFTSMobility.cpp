@@ -19,6 +19,13 @@ Blocks blocksOf(const std::vector<Double3>& x, const std::vector<double>& a, dou
   return grandmobility::pairBlocksFTS(x[i].x - x[j].x, x[i].y - x[j].y, x[i].z - x[j].z, a[i], a[j], eta);
 }
 
+using PressureBlocks = grandmobility::PairBlocksPressure<double>;
+
+PressureBlocks pressureBlocksOf(const std::vector<Double3>& x, const std::vector<double>& a, double eta, int i, int j) {
+  if (i == j) return grandmobility::selfBlocksPressure(a[i], eta);
+  return grandmobility::pairBlocksPressure(x[i].x - x[j].x, x[i].y - x[j].y, x[i].z - x[j].z, a[i], a[j], eta);
+}
+
 bool isFinite(Double3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 }  // namespace
@@ -54,7 +61,7 @@ FreeSpaceFTSMobility::Velocities FreeSpaceFTSMobility::apply(const std::vector<D
   require(forces.size() == n && torques.size() == n && stresslets.size() == n, "FreeSpaceFTSMobility::apply: ",
           n, " spheres but ", forces.size(), " forces, ", torques.size(), " torques and ", stresslets.size(),
           " stresslets; give one of each per sphere");
-  Velocities v{std::vector<Double3>(n), std::vector<Double3>(n), std::vector<Stresslet>(n)};
+  Velocities v{std::vector<Double3>(n), std::vector<Double3>(n), std::vector<Stresslet>(n), {}};
   for (int i = 0; i < int(n); ++i) {
     double U[3] = {0, 0, 0}, W[3] = {0, 0, 0}, E[5] = {0, 0, 0, 0, 0};
     for (int j = 0; j < int(n); ++j) {
@@ -68,6 +75,54 @@ FreeSpaceFTSMobility::Velocities FreeSpaceFTSMobility::apply(const std::vector<D
     for (int k = 0; k < 5; ++k) v.E[i][k] = E[k];
   }
   return v;
+}
+
+FreeSpaceFTSMobility::Velocities FreeSpaceFTSMobility::applyWithPressure(
+    const std::vector<Double3>& forces, const std::vector<Double3>& torques, const std::vector<Stresslet>& stresslets,
+    const std::vector<double>& pressureMoments) const {
+  const std::size_t n = positions_.size();
+  require(pressureMoments.size() == n, "FreeSpaceFTSMobility::applyWithPressure: ", n, " spheres but ",
+          pressureMoments.size(), " pressure moments; give one per sphere");
+  Velocities v = apply(forces, torques, stresslets);
+  v.P.assign(n, 0.0);
+  for (int i = 0; i < int(n); ++i) {
+    double U[3] = {0, 0, 0}, E[5] = {0, 0, 0, 0, 0}, P = 0;
+    for (int j = 0; j < int(n); ++j) {
+      const double F[3] = {forces[j].x, forces[j].y, forces[j].z};
+      grandmobility::addPressureBlocksTimesMoments(pressureBlocksOf(positions_, radii_, viscosity_, i, j), F,
+                                                   stresslets[j].data(), pressureMoments[j], U, E, P);
+    }
+    v.U[i].x += U[0], v.U[i].y += U[1], v.U[i].z += U[2];
+    for (int k = 0; k < 5; ++k) v.E[i][k] += E[k];
+    v.P[i] = P;
+  }
+  return v;
+}
+
+std::vector<double> FreeSpaceFTSMobility::denseWithPressure() const {
+  const int n = size();
+  const std::size_t m11 = std::size_t(blockSize) * n, m = std::size_t(pressureBlockSize) * n;
+  const std::vector<double> fts = dense();
+  std::vector<double> M(m * m, 0.0);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      double* block = M.data() + std::size_t(pressureBlockSize) * i * m + std::size_t(pressureBlockSize) * j;
+      auto at = [&](int row, int column) -> double& { return block[std::size_t(row) * m + column]; };
+      for (int p = 0; p < blockSize; ++p)
+        for (int q = 0; q < blockSize; ++q)
+          at(p, q) = fts[(std::size_t(blockSize) * i + p) * m11 + std::size_t(blockSize) * j + q];
+      const PressureBlocks b = pressureBlocksOf(positions_, radii_, viscosity_, i, j);
+      for (int p = 0; p < 3; ++p) {
+        at(p, 11) = b.up[p];
+        at(11, p) = b.pf[p];
+      }
+      for (int k = 0; k < 5; ++k) {
+        at(6 + k, 11) = b.ep[k];
+        at(11, 6 + k) = b.ps[k];
+      }
+      at(11, 11) = b.pp;
+    }
+  return M;
 }
 
 std::vector<double> FreeSpaceFTSMobility::dense() const {

@@ -41,6 +41,49 @@
 // x^a_12 = 3/(2r) - 1/r³ (test_grand_mobility checks all eleven).
 // The periodic (Ewald) analogue, the same operators on the real-space kernel of SEASD Eq. (22)
 // with the same scalars and forms, is Interactor/EwaldRealSpaceFTS.h.
+//
+// ---- The compressible-solvent pressure moment (SEASD Sec. 2.3, Eqs. (24)-(34)) -------------------
+// Definitions (library signs, the same as for F, T, S: moments exerted ON the fluid):
+//  * s_i, the scalar pressure moment = the trace of the first moment of the force density sphere i
+//    exerts on the fluid, Eq. (25). The paper's S_i^H of Eqs. (25)-(28) already has this sign (it is
+//    the source strength of the fields (26), (31)): an isolated sphere in a uniform expansion
+//    ∇·v∞ = E∞ > 0 is a sink, v_s = -(1/3)a³E∞ r/r³ (Eq. (24)), s = -(16/3)πηa³E∞ < 0. So s = S^H,
+//    no sign change (unlike F = -F^H, S = -S̄^H, whose paper Faxén laws use the on-particle sign).
+//  * Its velocity field, Eq. (26): v(r) = Q(r) s, Q = (1/16πη) r/r³ (a point source; ∇·Q = δ/(4η),
+//    Eq. (32)). Q = P/(16πη) with P = r/r³ the pressure fundamental solution, Eq. (29); both are
+//    -∇ψ (times constants) of the potential ψ = 1/r, harmonic off the origin.
+//  * The pressure Faxén law, Eq. (28): s_i = -(16/3)πη ai³ E∞ + 4π ai³ p'(x_i), p' the pressure of
+//    the OTHER spheres, Eq. (31): p'(x) = (1/4π) Σ'_j [P·F_j - ∇P:S_j](x - x_j) + ... (F, S on the
+//    fluid: the physical Stokeslet and stresslet pressures, Eq. (30)).
+//  * The 12th row ("pressure row") is -E∞, minus the expansion rate, the trace analogue of the -Ē∞
+//    row: Eq. (28) solved for it,
+//        -E∞ = 3 s_i/(16πη ai³) - (3/(4η)) p'(x_i),
+//    so the isolated sphere (Eq. (28)'s first term) gives the self block pp = 3/(16πηa³) (cf.
+//    es = 3/(20πηa³)), and "an isolated sphere in an expansion E∞ exerts s = -(16/3)πηa³E∞".
+// What couples to what (and why). Extended operator: [U - U∞; Ω - Ω∞; -Ē∞; -E∞] = 𝔐 [F; T; S; s],
+// 12x12 blocks per pair, the FTS 11x11 part unchanged:
+//  * s_j drives U_i and E_i through Q (Eq. (27): v'_c = v' + Σ'_j Q S_j in Eqs. (13), (15)):
+//    up = (1 + ai²∇²/6) Q, ep = (1 + ai²∇²/10) sym∇Q; wp = 0 (∇×Q = 0: a gradient).
+//  * F_j, S_j drive the pressure row through p' (Eqs. (28), (31)): pf, ps; pt = 0 (a rotlet makes no
+//    pressure).
+//  * s_j makes no pressure (∇·P = 4πδ: the isotropic dipole has no pressure off the origin; the Q
+//    field is a potential flow): pp_ij = 0 for i ≠ j.
+//  * The ordering rule (Sec. 2.3, below Eq. (31); Sec. 4.1): "the pressure moment can cause particle
+//    movement, but the incompressible force moments cannot generate compressible disturbances". The
+//    compressible disturbance Q s_j is a sink whose strength is kinematic, the volume the rigid
+//    sphere fails to expand, i.e. the isolated part s_j = -(16/3)πηa_j³E∞; the interaction part
+//    4πa_j³p'(x_j) of s_j is a stress caused by F, S̄ and must NOT be fed back as a source. So the
+//    operator is applied, not inverted as a whole: a solver puts the isolated s_j (known from E∞) in
+//    the s input while solving for F, T, S̄ with the 11x11 rows, and evaluates the 12th row AFTER
+//    (s_i = -(16/3)πηai³E∞ + 4πai³p'(x_i), the paper's Eq. (57) procedure). Inverting the full 12N
+//    matrix would create exactly the spurious s ↔ F, S̄ loops the paper warns about.
+//  * Not symmetric by construction (Sec. 6.1.3): the pressure row and column obey, for i ≠ j,
+//        pf_ij = 3 up_ji^T,   ps_ij = 3 ep_ji^T,   pp_ij = 0,   pt = wp = 0
+//    (test_grand_mobility): -E∞ is the conjugate of s/3 (D:∇v∞ = s E∞/3), so diag(1, ..., 1, 1/3)𝔐
+//    is symmetric; the periodic (Ewald) operator keeps the same pattern (P = 16πηQ there too).
+// Forms (d = (x_j - x_i)/r as above; 8πη × each block = scalar × form, PairScalarsPressure):
+//     up: U_a = uq d_a s,     ep: E_k = eq (d·e_k·d) s,     pf: -E∞ = pf d·F,     ps: -E∞ = ps d·S·d
+// Free space: uq = -1/(2r²), eq = -3/(2r³), pf = 3/(2r²), ps = -9/(2r³) (the Laplacians vanish).
 #include "utils/Backend.h"
 #include "utils/SymmetricTraceless.h"
 
@@ -96,6 +139,29 @@ SK_INLINE PairScalarsFTS<T> freeSpacePairScalarsFTS(T r, T ai, T aj) {
   s.xm = (ir * ir * ir)*((ir * ir)*((T(36) / T(5))*ai2 + (T(36) / T(5))*aj2) + T(-6));
   s.ym = (ir * ir * ir)*((ir * ir)*(-T(24) / T(5)*ai2 - T(24) / T(5)*aj2) + T(3));
   s.zm = (ir * ir * ir * ir * ir)*((T(6) / T(5))*ai2 + (T(6) / T(5))*aj2);
+  return s;
+}
+
+// 8πη × the pressure-moment pair scalars (Sec. 2.3; forms in the header comment).
+template <class T>
+struct PairScalarsPressure {
+  T uq;  // up: U from the pressure moment s_j, d
+  T eq;  // ep: E from s_j, (d d - I/3)
+  T pf;  // pf: pressure row from F_j, d
+  T ps;  // ps: pressure row from S_j, (d d - I/3)
+};
+
+// Free space: ψ = 1/r, P = -∇ψ = r/r³ (Eq. (29)), Q = P/(16πη) (Eq. (26)).
+template <class T>
+SK_INLINE PairScalarsPressure<T> freeSpacePairScalarsPressure(T r, T ai, T aj) {
+  const T ir = T(1) / r;
+  const T ai2 = ai * ai, aj2 = aj * aj;
+  (void)ai2; (void)aj2;
+  PairScalarsPressure<T> s;
+  s.uq = -T(1) / T(2)*(ir * ir);
+  s.eq = -T(3) / T(2)*(ir * ir * ir);
+  s.pf = (T(3) / T(2))*(ir * ir);
+  s.ps = -T(9) / T(2)*(ir * ir * ir);
   return s;
 }
 // ===== END GENERATED
@@ -199,6 +265,70 @@ SK_INLINE void addBlocksTimesMoments(const PairBlocksFTS<T>& b, const T F[3], co
     for (int c = 0; c < 3; ++c) E[k] += b.ef[k][c] * F[c] + b.et[k][c] * L[c];
     for (int l = 0; l < 5; ++l) E[k] += b.es[k][l] * S[l];
   }
+}
+
+
+// ---- Pressure-moment blocks (see "The compressible-solvent pressure moment" at the top) ----------
+// The 12th row and column of a pair (receiver i, source j) or self block, beyond the FTS 11x11:
+template <class T>
+struct PairBlocksPressure {
+  T up[3];  // U_i from s_j
+  T ep[5];  // E_i (the -Ē∞ row, 5-vector) from s_j
+  T pf[3];  // pressure row (-E∞) of i from F_j
+  T ps[5];  // pressure row of i from S_j (5-vector)
+  T pp;     // pressure row of i from s_j: 0 for pairs, 3/(16πηa³) for the isolated sphere
+};
+
+// The pressure blocks for scalars s (8πη × the mobility) and d = (x_j - x_i)/r, times `scale`.
+template <class T>
+SK_INLINE PairBlocksPressure<T> pressureBlocksFromScalars(const PairScalarsPressure<T>& s, const T d[3], T scale) {
+  PairBlocksPressure<T> b;
+  for (int a = 0; a < 3; ++a) {
+    b.up[a] = scale * s.uq * d[a];
+    b.pf[a] = scale * s.pf * d[a];
+  }
+  for (int k = 0; k < 5; ++k) {
+    T e[3][3];
+    symmetricTracelessBasis(k, e);
+    T dSd = 0;
+    for (int a = 0; a < 3; ++a)
+      for (int c = 0; c < 3; ++c) dSd += d[a] * e[a][c] * d[c];
+    b.ep[k] = scale * s.eq * dSd;
+    b.ps[k] = scale * s.ps * dSd;
+  }
+  b.pp = 0;
+  return b;
+}
+
+// The pressure coupling of sphere j to sphere i at r = x_i - x_j, |r| > ai + aj.
+template <class T>
+SK_INLINE PairBlocksPressure<T> pairBlocksPressure(T rx, T ry, T rz, T ai, T aj, T eta) {
+  const T r = sqrt(rx * rx + ry * ry + rz * rz);
+  const T d[3] = {-rx / r, -ry / r, -rz / r};
+  return pressureBlocksFromScalars(freeSpacePairScalarsPressure(r, ai, aj), d, T(1) / (T(8) * T(pi) * eta));
+}
+
+// The isolated sphere: pp = 3/(16πηa³) (Eq. (28)'s first term), no couplings.
+template <class T>
+SK_INLINE PairBlocksPressure<T> selfBlocksPressure(T a, T eta) {
+  PairBlocksPressure<T> b = {};
+  b.pp = T(3) / (T(16) * T(pi) * eta * a * a * a);
+  return b;
+}
+
+// U += up s,  E += ep s,  P += pf·F + ps·S + pp s   (P: the pressure row, -E∞).
+template <class T>
+SK_INLINE void addPressureBlocksTimesMoments(const PairBlocksPressure<T>& b, const T F[3], const T S[5], T s, T U[3],
+                                             T E[5], T& P) {
+  for (int a = 0; a < 3; ++a) {
+    U[a] += b.up[a] * s;
+    P += b.pf[a] * F[a];
+  }
+  for (int k = 0; k < 5; ++k) {
+    E[k] += b.ep[k] * s;
+    P += b.ps[k] * S[k];
+  }
+  P += b.pp * s;
 }
 
 }  // namespace stokesian::grandmobility

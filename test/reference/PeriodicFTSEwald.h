@@ -33,6 +33,18 @@
 //    the (1 + a²∇²/6) operators becoming (1 - a²k²/6), the stresslet ones (1 - a²k²/10) and the
 //    gradient and curl factors ik, as in SEASD Eq. (35) for the force-velocity part. The ±k pair
 //    is summed as 2 Re[·] over a half space of wave vectors.
+// Pressure moment (SEASD Sec. 2.3; the 12th row/column of Interactor/GrandMobilityFTS.h;
+// pairPressure, densePressure): the same split (1) of the potential ψ (P = -∇ψ, 16πη Q = P),
+// ψ = (4π/V)Σ_{k≠0} k⁻² e^{ik·r} by Eq. (34): real space ewaldRealSpacePairBlocksPressure (ψ_R =
+// erfc(ξr)/r, generated), self pp = 3/(16πηa³) (ewaldRealSpaceSelfBlocksPressure); wave space,
+// written independently here, ψ̂_W = 4π e^{-k²/4ξ²}/k², ∇ → ik:
+//        U from s:   v̂ = -(1 - ai²k²/6) i k/(4η k²) e^{-k²/4ξ²}        Q = -∇ψ/(16πη), Eq. (26)
+//        E from s:   the E row above applied to v̂ (with its 1 - ai²k²/10)
+//        P from F:   (1 - aj²k²/6) 3 i k·F/(4η k²) e^{-k²/4ξ²}          -(3/4η) (1/4π) P·F, Eqs. (28), (31)
+//        P from S:   (1 - aj²k²/10) 3 k·S·k/(4η k²) e^{-k²/4ξ²}         -(3/4η) (-(1/4π)) ∇P:S
+//        P from s:   0 (a pressure moment makes no pressure)
+// ξ-independence tests both parts again (test_ewald_fts).
+//
 // Because both parts are sums of the same operators on J_R + J_W = J, (1) is independent of ξ
 // (test_ewald_fts checks this to ~1e-13): the real-space functions and the wave-space symbols,
 // derived independently, test each other.
@@ -65,7 +77,9 @@ namespace stokesian::reference {
 class PeriodicFTSEwald {
  public:
   using Blocks = grandmobility::PairBlocksFTS<double>;
+  using PressureBlocks = grandmobility::PairBlocksPressure<double>;
   static constexpr int blockSize = 11;  // U(3), Ω(3), E(5) per sphere; columns F(3), T(3), S(5)
+  static constexpr int pressureBlockSize = 12;  // ... and the pressure row P (-E∞), column s
 
   struct Parameters {
     Vec3 a1{1, 0, 0}, a2{0, 1, 0}, a3{0, 0, 1};  // lattice vectors
@@ -134,6 +148,55 @@ class PeriodicFTSEwald {
     return sum;
   }
 
+  // The pressure row/column of 𝔐_ij (see the top), split as pair().
+  PressureBlocks pairPressure(Vec3 r, double ai, double aj, bool sameSphere = false) const {
+    PressureBlocks b = realSpacePressure(r, ai, aj, sameSphere);
+    add(b, waveSpacePressure(r, ai, aj));
+    return b;
+  }
+  PressureBlocks realSpacePressure(Vec3 r, double ai, double aj, bool sameSphere) const {
+    PressureBlocks sum = {};
+    forEachImage(r, [&](Vec3 x, bool origin) {
+      if (sameSphere && origin) {
+        add(sum, grandmobility::ewaldRealSpaceSelfBlocksPressure(ai, xi_, p_.viscosity));
+        return;
+      }
+      if (!(norm(x) > ai + aj))
+        throw std::invalid_argument("PeriodicFTSEwald: spheres (radii " + std::to_string(ai) + ", " +
+                                    std::to_string(aj) + ") overlap at the image distance " + std::to_string(norm(x)));
+      add(sum, grandmobility::ewaldRealSpacePairBlocksPressure(x.x, x.y, x.z, ai, aj, xi_, p_.viscosity));
+    }, sameSphere);
+    return sum;
+  }
+  PressureBlocks waveSpacePressure(Vec3 r, double ai, double aj) const {
+    PressureBlocks sum = {};
+    for (const Wave& w : waves_) accumulateWavePressure(sum, w, ai, aj, std::polar(1.0, dot(w.k, r)));
+    return sum;
+  }
+
+  // The compressible 𝔐 as a row-major (12N)² matrix: rows 12i + [U, Ω, E, P], columns
+  // 12j + [F, T, S, s]; the 11x11 parts are dense()'s.
+  std::vector<double> densePressure(const std::vector<Vec3>& x, const std::vector<double>& a) const {
+    const std::size_t n = x.size();
+    const std::vector<double> fts = dense(x, a);
+    const std::size_t m11 = blockSize * n, m = pressureBlockSize * n;
+    std::vector<double> M(m * m, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) {
+        for (int p = 0; p < blockSize; ++p)
+          for (int q = 0; q < blockSize; ++q)
+            M[(pressureBlockSize * i + p) * m + pressureBlockSize * j + q] = fts[(blockSize * i + p) * m11 + blockSize * j + q];
+        const PressureBlocks b = pairPressure(x[i] - x[j], a[i], a[j], i == j);
+        auto at = [&](int row, int column) -> double& {
+          return M[(pressureBlockSize * i + row) * m + pressureBlockSize * j + column];
+        };
+        for (int c = 0; c < 3; ++c) at(c, 11) = b.up[c], at(11, c) = b.pf[c];
+        for (int k = 0; k < 5; ++k) at(6 + k, 11) = b.ep[k], at(11, 6 + k) = b.ps[k];
+        at(11, 11) = b.pp;
+      }
+    return M;
+  }
+
   // 𝔐 as a row-major (11N)² matrix (layout at the top).
   std::vector<double> dense(const std::vector<Vec3>& x, const std::vector<double>& a) const {
     const std::size_t n = x.size();
@@ -183,6 +246,8 @@ class PeriodicFTSEwald {
     // 2 × (1/(ηV)) H(k)/k² × the a-independent operator symbols (rows [U, Ω, E], columns
     // [F, T, S]; the Faxén factors (1 - a²k²/c) are applied per pair), the 2 for the ±k pair
     Complex symbol[blockSize][blockSize];
+    // the same for the pressure blocks (without their Faxén factors): up(3), ep(5), pf(3), ps(5)
+    Complex pressure[16];
   };
 
   static Parameters fromRpy(const PeriodicRPYEwald::Parameters& q) {
@@ -219,6 +284,48 @@ class PeriodicFTSEwald {
     }
     for (int k = 0; k < 5; ++k)
       for (int l = 0; l < 5; ++l) b.es[k][l] += e[6 + k][6 + l];
+  }
+
+  static void add(PressureBlocks& sum, const PressureBlocks& b) {
+    for (int c = 0; c < 3; ++c) sum.up[c] += b.up[c], sum.pf[c] += b.pf[c];
+    for (int k = 0; k < 5; ++k) sum.ep[k] += b.ep[k], sum.ps[k] += b.ps[k];
+    sum.pp += b.pp;
+  }
+
+  static void accumulateWavePressure(PressureBlocks& b, const Wave& w, double ai, double aj, Complex phase) {
+    const double rowU = 1 - ai * ai * w.k2 / 6, rowE = 1 - ai * ai * w.k2 / 10;
+    const double colF = 1 - aj * aj * w.k2 / 6, colS = 1 - aj * aj * w.k2 / 10;
+    for (int c = 0; c < 3; ++c) {
+      b.up[c] += rowU * std::real(w.pressure[c] * phase);
+      b.pf[c] += colF * std::real(w.pressure[8 + c] * phase);
+    }
+    for (int k = 0; k < 5; ++k) {
+      b.ep[k] += rowE * std::real(w.pressure[3 + k] * phase);
+      b.ps[k] += colS * std::real(w.pressure[11 + k] * phase);
+    }
+  }
+
+  // The pressure symbols of the top for one k (times 2 for ±k, without the Faxén factors).
+  void fillPressureSymbol(Wave& w) const {
+    const Complex I(0, 1);
+    const double kv[3] = {w.k.x, w.k.y, w.k.z};
+    const double scalar = 2 * std::exp(-w.k2 / (4 * xi_ * xi_)) / (p_.viscosity * volume_ * w.k2);
+    Complex v[3];
+    for (int a = 0; a < 3; ++a) v[a] = -I * kv[a] * scalar / 4.0;  // U per unit s
+    for (int a = 0; a < 3; ++a) w.pressure[a] = v[a];
+    for (int k = 0; k < 5; ++k) {
+      double e[3][3];
+      symmetricTracelessBasis(k, e);
+      Complex sum = 0, kek = 0;
+      for (int a = 0; a < 3; ++a)
+        for (int c = 0; c < 3; ++c) {
+          sum += e[a][c] * 0.5 * I * (kv[a] * v[c] + v[a] * kv[c]);
+          kek += e[a][c] * kv[a] * kv[c];
+        }
+      w.pressure[3 + k] = sum;
+      w.pressure[11 + k] = 0.75 * kek * scalar;
+    }
+    for (int c = 0; c < 3; ++c) w.pressure[8 + c] = 0.75 * I * kv[c] * scalar;
   }
 
   // The operator symbols of the top for one k (without the Faxén factors).
@@ -271,6 +378,7 @@ class PeriodicFTSEwald {
           w.k2 = dot(w.k, w.k);
           if (w.k2 >= kCut_ * kCut_) continue;
           fillSymbol(w);
+          fillPressureSymbol(w);
           waves_.push_back(w);
         }
     // largest |k| first: the small terms are added before the large ones

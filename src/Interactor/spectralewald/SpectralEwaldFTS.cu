@@ -21,6 +21,7 @@ namespace stokesian {
 namespace {
 
 constexpr int blockEntries = 121;  // 11 x 11
+constexpr int pressureBlockEntries = 17;  // up(3), ep(5), pf(3), ps(5), pp (see the header)
 
 // ---- The Gaussian of Eq. (41) on the fractional grid, and its Cartesian derivatives ------------
 
@@ -94,13 +95,15 @@ struct SpreadFTS {
   const Real3* F;
   const Real3* T;
   const real* S;  // 5 per particle
-  real* grid;     // 3 M³
+  real* grid;     // 3 M³ (4 M³ with sp)
+  const real* sp = nullptr;  // pressure moments (pressure option): Σ_j s_j h(t - t_j) into grid 4
 
   SK_HD void operator()(int p) const {
     GaussianGrid::Window w;
     g.window(x[p], w);
     const real a2 = radius[p] * radius[p];
     const Real3 f = F[p], t = T[p];
+    const real sj = sp ? sp[p] : real(0);
     real s5[5], sm[3][3];
     for (int k = 0; k < 5; ++k) s5[k] = S[5 * p + k];
     symmetricTracelessToMatrix(s5, sm);
@@ -120,6 +123,7 @@ struct SpreadFTS {
           atomicAddTo(grid + n, v.x);
           atomicAddTo(grid + points + n, v.y);
           atomicAddTo(grid + 2 * points + n, v.z);
+          if (sp) atomicAddTo(grid + 3 * points + n, d.h * sj);
         }
   }
 };
@@ -136,6 +140,8 @@ struct GatherFTS {
   Real3* U;
   Real3* W;
   real* E;
+  const real* pressureGrid = nullptr;  // the pressure row's field (pressure option), or null
+  real* P = nullptr;                   // its gather Σ_g p h / M³ (no receiver Faxén term, Eq. (28))
 
   SK_HD void operator()(int p) const {
     GaussianGrid::Window w;
@@ -143,6 +149,7 @@ struct GatherFTS {
     const real a2 = radius[p] * radius[p];
     const int points = g.M * g.M * g.M;
     const bool hybrid = laplacian != nullptr;
+    real pr = 0;
     Real3 u = {0, 0, 0}, om = {0, 0, 0};
     real em[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     for (int kk = 0; kk < g.P; ++kk)
@@ -154,6 +161,7 @@ struct GatherFTS {
           const int n = g.node(w.first[0] + ii, w.first[1] + jj, w.first[2] + kk);
           const Real3 G = {grid[n], grid[points + n], grid[2 * points + n]};
           om += cross(G, d.grad);
+          if (P) pr += d.h * pressureGrid[n];
           if (hybrid) {
             const Real3 L = {laplacian[n], laplacian[points + n], laplacian[2 * points + n]};
             u += d.h * (G + (a2 / 6) * L);
@@ -178,10 +186,12 @@ struct GatherFTS {
       U[p] += u;
       W[p] += om;
       for (int k = 0; k < 5; ++k) E[5 * p + k] -= weight * e5[k];
+      if (P) P[p] += weight * pr;
     } else {
       U[p] = u;
       W[p] = om;
       for (int k = 0; k < 5; ++k) E[5 * p + k] = -weight * e5[k];
+      if (P) P[p] = weight * pr;
     }
   }
 };
@@ -195,6 +205,10 @@ struct WaveMultiply {
   real deconvolution;       // θ/4ξ² = 2π²/α
   real inverse4xi2, scale;  // 1/4ξ², 1/(ηV M³)
   bool hybrid;
+  // Pressure option: the spread pressure moments are spectrum 4 (slot 3); the pressure row's field
+  // goes to slot pressureSlot (6 hybrid, 3 real-space approach), see the header.
+  bool pressure = false;
+  int pressureSlot = 0;
 
   SK_HD void operator()(int m) const {
     const int i = m % nxh, rest = m / nxh, j = rest % M, k = rest / M;
@@ -206,6 +220,7 @@ struct WaveMultiply {
         *v[c] = {0, 0};
         if (hybrid) s[(3 + c) * modes + m] = {0, 0};
       }
+      if (pressure) s[std::ptrdiff_t(pressureSlot) * modes + m] = {0, 0};
       return;
     }
     const int q1 = i, q2 = j <= M / 2 ? j : j - M, q3 = k <= M / 2 ? k : k - M;
@@ -216,9 +231,23 @@ struct WaveMultiply {
     const real B = scale * (1 + x) * exp(deconvolution * q2i - x) / K2;
     const Complex<real> X = *v[0], Y = *v[1], Z = *v[2];
     const real pr = (Kx * X.re + Ky * Y.re + Kz * Z.re) / K2, pim = (Kx * X.im + Ky * Y.im + Kz * Z.im) / K2;
-    const Complex<real> out[3] = {{B * (X.re - Kx * pr), B * (X.im - Kx * pim)},
-                                  {B * (Y.re - Ky * pr), B * (Y.im - Ky * pim)},
-                                  {B * (Z.re - Kz * pr), B * (Z.im - Kz * pim)}};
+    Complex<real> out[3] = {{B * (X.re - Kx * pr), B * (X.im - Kx * pim)},
+                            {B * (Y.re - Ky * pr), B * (Y.im - Ky * pim)},
+                            {B * (Z.re - Kz * pr), B * (Z.im - Kz * pim)}};
+    if (pressure) {
+      // Gaussian-screened potential ψ̂_W = 4π e^{-k²/4ξ²}/k² (Eq. (34)), deconvolved as above:
+      //   velocity of s:  -i k/(4η k²) ψ-factor × ŝ  (Q = -∇ψ/(16πη), Eq. (26)), added to Ĝ so that
+      //                   G″ and the gathers apply the receiver's Faxén operators to it too;
+      //   pressure row:   (3i/4η) k·Ĥ/k² (Eqs. (28), (31): -(3/4η)(1/4π)(P·F - ∇P:S); the spread Ĥ
+      //                   already carries the source operators (1 - a²k²/6) F - (1 - a²k²/10) i S·k).
+      const real D = scale * exp(deconvolution * q2i - x) / K2;
+      const Complex<real> sHat = s[3 * modes + m];
+      const real cq = D / 4, cp = real(0.75) * D;
+      out[0] = out[0] + Complex<real>{cq * Kx * sHat.im, -cq * Kx * sHat.re};
+      out[1] = out[1] + Complex<real>{cq * Ky * sHat.im, -cq * Ky * sHat.re};
+      out[2] = out[2] + Complex<real>{cq * Kz * sHat.im, -cq * Kz * sHat.re};
+      s[std::ptrdiff_t(pressureSlot) * modes + m] = {-cp * K2 * pim, cp * K2 * pr};
+    }
     for (int c = 0; c < 3; ++c) {
       *v[c] = out[c];
       if (hybrid) s[(3 + c) * modes + m] = (-K2) * out[c];
@@ -284,14 +313,30 @@ SK_INLINE void storeBlock(const grandmobility::PairBlocksFTS<double>& b, T* out)
     for (int l = 0; l < 5; ++l) out[11 * (6 + k) + 6 + l] = T(b.es[k][l]);
 }
 
+template <class T>
+SK_INLINE void storePressureBlock(const grandmobility::PairBlocksPressure<double>& b, T* out) {
+  for (int c = 0; c < 3; ++c) out[c] = T(b.up[c]), out[8 + c] = T(b.pf[c]);
+  for (int k = 0; k < 5; ++k) out[3 + k] = T(b.ep[k]), out[11 + k] = T(b.ps[k]);
+  out[16] = T(b.pp);
+}
+
+SK_INLINE void addPressureBlocks(grandmobility::PairBlocksPressure<double>& s,
+                                 const grandmobility::PairBlocksPressure<double>& b) {
+  for (int c = 0; c < 3; ++c) s.up[c] += b.up[c], s.pf[c] += b.pf[c];
+  for (int k = 0; k < 5; ++k) s.ep[k] += b.ep[k], s.ps[k] += b.ps[k];
+  s.pp += b.pp;
+}
+
 // One thread per block row: sorted columns, the blocks ewaldRealSpacePairBlocksFTS(x_i - x_j) and
-// the diagonal ewaldRealSpaceSelfBlocksFTS(a_i), computed in double.
+// the diagonal ewaldRealSpaceSelfBlocksFTS(a_i), computed in double (and, with pressureValue, the
+// pressure blocks ewaldRealSpacePairBlocksPressure / ewaldRealSpaceSelfBlocksPressure).
 struct FillRows {
   RealSpaceGeometry g;
   double xi, eta;
   const int* rowStart;
   int* column;
   real* value;
+  real* pressureValue = nullptr;
 
   SK_HD void operator()(int i) const {
     const int begin = rowStart[i];
@@ -308,14 +353,20 @@ struct FillRows {
     for (int p = begin; p < end; ++p) {
       const int j = column[p];
       real* out = value + std::ptrdiff_t(p) * blockEntries;
+      real* pout = pressureValue ? pressureValue + std::ptrdiff_t(p) * pressureBlockEntries : nullptr;
       if (j == i) {
         storeBlock(grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta), out);
+        if (pout) storePressureBlock(grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta), pout);
         continue;
       }
       double r[3];
       g.pair(i, j, r);
       storeBlock(grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, double(g.radius[j]), xi, eta),
                  out);
+      if (pout)
+        storePressureBlock(
+            grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, double(g.radius[j]), xi, eta),
+            pout);
     }
   }
 };
@@ -420,6 +471,7 @@ struct FillImageRows {
   const int* rowStart;
   int* column;
   real* value;
+  real* pressureValue = nullptr;  // pressure option: the pressure blocks, summed alike
 
   SK_HD void operator()(int i) const {
     const ImageLattice& L = g.lattice;
@@ -430,8 +482,10 @@ struct FillImageRows {
       L.reduce(g.x[i], g.x[j], t);
       const double aj = g.radius[j];
       grandmobility::PairBlocksFTS<double> sum = {};
+      grandmobility::PairBlocksPressure<double> psum = {};
       bool any = j == i;
       if (j == i) sum = grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta);
+      if (j == i && pressureValue) psum = grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta);
       for (int n3 = -L.K[2]; n3 <= L.K[2]; ++n3)
         for (int n2 = -L.K[1]; n2 <= L.K[1]; ++n2)
           for (int n1 = -L.K[0]; n1 <= L.K[0]; ++n1) {
@@ -440,11 +494,14 @@ struct FillImageRows {
             L.image(t, n1, n2, n3, r);
             if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] >= g.rc2) continue;
             addBlocks(sum, grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, aj, xi, eta));
+            if (pressureValue)
+              addPressureBlocks(psum, grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, aj, xi, eta));
             any = true;
           }
       if (!any) continue;
       column[p] = j;
       storeBlock(sum, value + std::ptrdiff_t(p) * blockEntries);
+      if (pressureValue) storePressureBlock(psum, pressureValue + std::ptrdiff_t(p) * pressureBlockEntries);
       ++p;
     }
   }
@@ -486,6 +543,42 @@ struct SpMV {
       W[i] = w;
       for (int k = 0; k < 5; ++k) E[5 * i + k] = y[6 + k];
     }
+  }
+};
+
+// Pressure option: U_i += Σ up s_j, E_i += Σ ep s_j, P_i (+)= Σ pf·F_j + ps·S_j + pp s_j over the
+// same block row (the 17-entry pressure blocks, same columns).
+struct SpMVPressure {
+  const int* rowStart;
+  const int* column;
+  const real* value;
+  const Real3* F;
+  const real* S;
+  const real* sp;
+  bool add;
+  Real3* U;
+  real* E;
+  real* P;
+
+  SK_HD void operator()(int i) const {
+    real u[3] = {0, 0, 0}, e[5] = {0, 0, 0, 0, 0}, pr = 0;
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+      const int j = column[k];
+      const real* b = value + std::ptrdiff_t(k) * pressureBlockEntries;
+      const real s = sp[j], f[3] = {F[j].x, F[j].y, F[j].z};
+      for (int c = 0; c < 3; ++c) {
+        u[c] += b[c] * s;
+        pr += b[8 + c] * f[c];
+      }
+      for (int q = 0; q < 5; ++q) {
+        e[q] += b[3 + q] * s;
+        pr += b[11 + q] * S[5 * j + q];
+      }
+      pr += b[16] * s;
+    }
+    U[i] += Real3{u[0], u[1], u[2]};
+    for (int q = 0; q < 5; ++q) E[5 * i + q] += e[q];
+    P[i] = add ? P[i] + pr : pr;
   }
 };
 
@@ -653,10 +746,12 @@ void SpectralEwaldFTS::setConfiguration(ParticleData& particles, const Box& box,
   if (!same) {
     chosen_ = chooseParameters(box, n, amax);
     const int M = chosen_.grid, nxh = M / 2 + 1;
-    grid_.resize(6 * std::size_t(M) * M * M);
-    spectrum_.resize(6 * std::size_t(nxh) * M * M);
-    const int inverseBatch = parameters_.faxen == Faxen::hybrid ? 6 : 3;
-    forwardPlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::R2C, {M, M, M}, 3}, stream);
+    // pressure option: one more forward (the pressure moments) and one more inverse (the pressure row)
+    const int extra = parameters_.pressure ? 1 : 0;
+    const int inverseBatch = (parameters_.faxen == Faxen::hybrid ? 6 : 3) + extra;
+    grid_.resize(std::size_t(std::max(6, inverseBatch)) * M * M * M);
+    spectrum_.resize(std::size_t(std::max(6, inverseBatch)) * nxh * M * M);
+    forwardPlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::R2C, {M, M, M}, 3 + extra}, stream);
     inversePlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::C2R, {M, M, M}, inverseBatch}, stream);
     if (chosen_.imageSum) {
       list_.reset();  // the direct image loop needs none
@@ -743,10 +838,17 @@ void SpectralEwaldFTS::assembleRealSpace() {
     column_.resize(cap);
     blocks_.resize(cap * blockEntries);
   }
+  real* pressureValue = nullptr;
+  if (parameters_.pressure) {
+    if (pressureBlocks_.size() < column_.size() * pressureBlockEntries) pressureBlocks_.resize(column_.size() * pressureBlockEntries);
+    pressureValue = pressureBlocks_.data();
+  }
   if (chosen_.imageSum)
-    parallelFor(n, FillImageRows{ig, chosen_.xi, viscosity_, rowStart_.data(), column_.data(), blocks_.data()}, stream);
+    parallelFor(n, FillImageRows{ig, chosen_.xi, viscosity_, rowStart_.data(), column_.data(), blocks_.data(), pressureValue},
+                stream);
   else
-    parallelFor(n, FillRows{g, chosen_.xi, viscosity_, rowStart_.data(), column_.data(), blocks_.data()}, stream);
+    parallelFor(n, FillRows{g, chosen_.xi, viscosity_, rowStart_.data(), column_.data(), blocks_.data(), pressureValue},
+                stream);
 }
 
 void SpectralEwaldFTS::checkSizes(const char* who, const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
@@ -759,10 +861,15 @@ void SpectralEwaldFTS::checkSizes(const char* who, const DeviceBuffer<Real3>& F,
           " particles (5 per particle)");
 }
 
-void SpectralEwaldFTS::realSpace(const Real3* F, const Real3* T, const real* S, Real3* U, Real3* W, real* E, bool add) {
+void SpectralEwaldFTS::realSpace(const Real3* F, const Real3* T, const real* S, Real3* U, Real3* W, real* E, bool add,
+                                 const real* sp, real* P) {
   parallelFor(particles_->size(),
               SpMV{rowStart_.data(), column_.data(), blocks_.data(), F, T, S, add, U, W, E},
               particles_->system().stream());
+  if (P)
+    parallelFor(particles_->size(),
+                SpMVPressure{rowStart_.data(), column_.data(), pressureBlocks_.data(), F, S, sp, add, U, E, P},
+                particles_->system().stream());
 }
 
 namespace {
@@ -784,7 +891,8 @@ GaussianGrid gaussianGrid(const Box& box, const SpectralEwaldFTS::Chosen& c) {
 }
 }  // namespace
 
-void SpectralEwaldFTS::waveSpace(const Real3* F, const Real3* T, const real* S, Real3* U, Real3* W, real* E, bool add) {
+void SpectralEwaldFTS::waveSpace(const Real3* F, const Real3* T, const real* S, Real3* U, Real3* W, real* E, bool add,
+                                 const real* sp, real* P) {
   ParticleData& p = *particles_;
   const Stream& stream = p.system().stream();
   const GaussianGrid g = gaussianGrid(box_, chosen_);
@@ -792,7 +900,9 @@ void SpectralEwaldFTS::waveSpace(const Real3* F, const Real3* T, const real* S, 
   const std::size_t points = std::size_t(M) * M * M;
   const bool hybrid = parameters_.faxen == Faxen::hybrid;
   grid_.fillZero(stream);
-  parallelFor(p.size(), SpreadFTS{g, p.positions().data(), p.radii().data(), F, T, S, grid_.data()}, stream);
+  const bool pressure = parameters_.pressure;
+  parallelFor(p.size(), SpreadFTS{g, p.positions().data(), p.radii().data(), F, T, S, grid_.data(), pressure ? sp : nullptr},
+              stream);
   forwardPlan_->forward(grid_.data(), spectrum_.data());
   const Real3 L = box_.lengths();
   const double volume = double(L.x) * L.y * L.z;
@@ -807,12 +917,15 @@ void SpectralEwaldFTS::waveSpace(const Real3* F, const Real3* T, const real* S, 
                               real(2 * pi * pi / chosen_.alpha),
                               real(1 / (4 * chosen_.xi * chosen_.xi)),
                               real(1 / (viscosity_ * volume * double(points))),
-                              hybrid};
+                              hybrid,
+                              pressure,
+                              hybrid ? 6 : 3};
   parallelFor(modes, multiply, stream);
   inversePlan_->inverse(spectrum_.data(), grid_.data());
   parallelFor(p.size(),
               GatherFTS{g, p.positions().data(), p.radii().data(), grid_.data(),
-                        hybrid ? grid_.data() + 3 * points : nullptr, add, U, W, E},
+                        hybrid ? grid_.data() + 3 * points : nullptr, add, U, W, E,
+                        pressure ? grid_.data() + (hybrid ? 6 : 3) * points : nullptr, pressure ? P : nullptr},
               stream);
 }
 
@@ -842,6 +955,48 @@ void SpectralEwaldFTS::applyWaveSpace(const DeviceBuffer<Real3>& F, const Device
   const int n = particles_->size();
   U.resize(n), W.resize(n), E.resize(5 * std::size_t(n));
   waveSpace(F.data(), T.data(), S.data(), U.data(), W.data(), E.data(), false);
+}
+
+void SpectralEwaldFTS::checkPressure(const char* who, const DeviceBuffer<real>& Sp) const {
+  require(parameters_.pressure, "SpectralEwaldFTS::", who, ": the pressure moment is off (set Parameters::pressure)");
+  require(Sp.size() == std::size_t(particles_->size()), "SpectralEwaldFTS::", who, ": ", Sp.size(),
+          " pressure moments for ", particles_->size(), " particles");
+}
+
+void SpectralEwaldFTS::applyWithPressure(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
+                                         const DeviceBuffer<real>& S, const DeviceBuffer<real>& Sp,
+                                         DeviceBuffer<Real3>& U, DeviceBuffer<Real3>& W, DeviceBuffer<real>& E,
+                                         DeviceBuffer<real>& P) {
+  checkSizes("applyWithPressure", F, T, S);
+  checkPressure("applyWithPressure", Sp);
+  require(&F != &U && &F != &W && &T != &U && &T != &W && &S != &E && &Sp != &P && &Sp != &E && &S != &P,
+          "SpectralEwaldFTS::applyWithPressure: outputs must not alias inputs");
+  const int n = particles_->size();
+  U.resize(n), W.resize(n), E.resize(5 * std::size_t(n)), P.resize(n);
+  waveSpace(F.data(), T.data(), S.data(), U.data(), W.data(), E.data(), false, Sp.data(), P.data());
+  realSpace(F.data(), T.data(), S.data(), U.data(), W.data(), E.data(), true, Sp.data(), P.data());
+}
+
+void SpectralEwaldFTS::applyRealSpaceWithPressure(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
+                                                  const DeviceBuffer<real>& S, const DeviceBuffer<real>& Sp,
+                                                  DeviceBuffer<Real3>& U, DeviceBuffer<Real3>& W,
+                                                  DeviceBuffer<real>& E, DeviceBuffer<real>& P) {
+  checkSizes("applyRealSpaceWithPressure", F, T, S);
+  checkPressure("applyRealSpaceWithPressure", Sp);
+  const int n = particles_->size();
+  U.resize(n), W.resize(n), E.resize(5 * std::size_t(n)), P.resize(n);
+  realSpace(F.data(), T.data(), S.data(), U.data(), W.data(), E.data(), false, Sp.data(), P.data());
+}
+
+void SpectralEwaldFTS::applyWaveSpaceWithPressure(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
+                                                  const DeviceBuffer<real>& S, const DeviceBuffer<real>& Sp,
+                                                  DeviceBuffer<Real3>& U, DeviceBuffer<Real3>& W,
+                                                  DeviceBuffer<real>& E, DeviceBuffer<real>& P) {
+  checkSizes("applyWaveSpaceWithPressure", F, T, S);
+  checkPressure("applyWaveSpaceWithPressure", Sp);
+  const int n = particles_->size();
+  U.resize(n), W.resize(n), E.resize(5 * std::size_t(n)), P.resize(n);
+  waveSpace(F.data(), T.data(), S.data(), U.data(), W.data(), E.data(), false, Sp.data(), P.data());
 }
 
 void SpectralEwaldFTS::spread(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T, const DeviceBuffer<real>& S,

@@ -63,7 +63,7 @@
 //     all at Δt = t_g - t_i. Only the receiver's second (Faxén Laplacian) derivatives are done in
 //     wave space, with the radius-dependent 1/6 (U) and 1/10 (E) weights per receiving sphere;
 //     the source's are in the spread (real space), as the paper's hybrid approach prescribes.
-//     FFTs: 3 forward + 6 inverse (the paper's 4 + 8 include the pressure moment, not done here).
+//     FFTs: 3 forward + 6 inverse (the paper's 4 + 8 include the pressure moment, see below).
 //     The real-space approach (Faxen::realSpace, Sec. 3.1/Fig. 2a) gathers with ∇²h and ∇∇²h
 //     instead of G″: then gather is exactly the adjoint of spread (J = Sᵀ/M³ on the grid inner
 //     product Σ_g; test_spectral_ewald_fts checks it) and the wave-space operator is symmetric.
@@ -103,6 +103,30 @@
 //    choice no longer does. An explicit ξ gives r_c = s/ξ, an explicit r_c gives ξ = s/r_c, both
 //    explicit are used as given; either is refused (naming r_c and the box) when K_d > maxImageRange.
 // The choice is logged (info) and returned by chosen().
+//
+// ---- Pressure moment (Parameters::pressure, default off; SEASD Sec. 2.3) -------------------------
+// The 12th row/column of Interactor/GrandMobilityFTS.h (definitions, signs, the ordering rule and the
+// documented asymmetry pf_ij = 3 up_ji^T, ps_ij = 3 ep_ji^T there): applyWithPressure takes the scalar
+// pressure moments s (N reals, on the fluid) and returns the pressure row P = -E∞ (N reals,
+// P_i = 3 s_i/(16πηa_i³) - (3/4η) p'(x_i), Eq. (28)); the U and E rows gain the source field Q s
+// (Eqs. (26)-(27)). Off, nothing changes (no extra memory, FFTs or matrix entries). On:
+//  * real space: a SEPARATE block set on the same block-CSR pattern (rowStart, column shared), 17
+//    entries per block [up(3) ep(5) pf(3) ps(5) pp] from ewaldRealSpacePairBlocksPressure /
+//    ewaldRealSpaceSelfBlocksPressure (EwaldRealSpaceFTS.h; ψ_R = erfc(ξr)/r of Eq. (34); the
+//    pressure wave-space self terms vanish [derived], so the self block is the isolated pp =
+//    3/(16πηa³)), applied by a second SpMV. Why not 12x12 blocks: wp, pt are identically zero and
+//    the 11x11 FTS product would otherwise pay 144/121 of the bandwidth whether or not s is used.
+//  * wave space: a 4th spread grid Σ_j s_j h(t - t_j) (no source Faxén term: Eq. (27) has none), one
+//    more forward FFT, and in step 3 with D = e^{θq²/4ξ²} e^{-k²/4ξ²}/(ηV M³ k²) (ψ̂_W = 4π e^{-k²/4ξ²}/k²):
+//        Ĝ += -(i k/4) D ŝ                 (the velocity of s: Q = -∇ψ/(16πη)), added to Ĝ BEFORE
+//                                          Ĝ″ = -k²Ĝ, so the hybrid gather applies (1 + a_i²∇²/6) and
+//                                          (1 + a_i²∇²/10)sym∇ to it like the real-space blocks;
+//        p̂ = (3i/4) D k·Ĥ                  (the pressure row of F, S: Ĥ carries the source operators)
+//    one more inverse FFT (p), gathered as P_i = Σ_g p h/M³ (no receiver Faxén term in Eq. (28)).
+//    FFTs: 4 forward + 7 inverse (hybrid; 4 + 4 real-space approach). The paper counts 4 + 8; its
+//    split of the 8 is [gap]; here Q's velocity shares the G and G″ transforms.
+//  * parameters are chosen by the FTS rules (the paper: "the same qualitative error behaviours are
+//    found in the pressure moment computations"); test_spectral_ewald_fts measures e∞,r of P.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -134,6 +158,7 @@ class SpectralEwaldFTS {
     double skin = -1;         // neighbour-list skin; < 0: min(0.2 a_max, 0.05 x half the box); r_c + skin
                               // beyond half the box selects the image sum (see the top)
     Faxen faxen = Faxen::hybrid;
+    bool pressure = false;    // the compressible pressure moment (see the top): applyWithPressure
   };
   struct Chosen {
     double xi = 0, rCut = 0, kCut = 0, skin = 0;  // skin 0 on the image-sum path (no neighbour list)
@@ -174,6 +199,18 @@ class SpectralEwaldFTS {
   void applyWaveSpace(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T, const DeviceBuffer<real>& S,
                       DeviceBuffer<Real3>& U, DeviceBuffer<Real3>& W, DeviceBuffer<real>& E);
 
+  // The pressure option (Parameters::pressure; see the top): also the pressure moments Sp (N reals)
+  // in, the pressure row P (N reals, -E∞) out; U, W, E as apply() plus the Q field of Sp.
+  void applyWithPressure(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T, const DeviceBuffer<real>& S,
+                         const DeviceBuffer<real>& Sp, DeviceBuffer<Real3>& U, DeviceBuffer<Real3>& W,
+                         DeviceBuffer<real>& E, DeviceBuffer<real>& P);
+  void applyRealSpaceWithPressure(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
+                                  const DeviceBuffer<real>& S, const DeviceBuffer<real>& Sp, DeviceBuffer<Real3>& U,
+                                  DeviceBuffer<Real3>& W, DeviceBuffer<real>& E, DeviceBuffer<real>& P);
+  void applyWaveSpaceWithPressure(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
+                                  const DeviceBuffer<real>& S, const DeviceBuffer<real>& Sp, DeviceBuffer<Real3>& U,
+                                  DeviceBuffer<Real3>& W, DeviceBuffer<real>& E, DeviceBuffer<real>& P);
+
   // The particle-grid transfers alone (after setConfiguration), for tests: spread writes H of
   // step 1 into `grid` (3 M³ reals, component c at c M³, x fastest); gatherRealSpace applies the
   // real-space-approach gather of step 4 to the 3 grids G (no FFT, no wave-space kernel) and is
@@ -195,8 +232,12 @@ class SpectralEwaldFTS {
   void checkSizes(const char* who, const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
                   const DeviceBuffer<real>& S) const;
   void assembleRealSpace();
-  void realSpace(const Real3* F, const Real3* T, const real* S, Real3* U, Real3* W, real* E, bool add);
-  void waveSpace(const Real3* F, const Real3* T, const real* S, Real3* U, Real3* W, real* E, bool add);
+  void checkPressure(const char* who, const DeviceBuffer<real>& Sp) const;
+  // sp, P: the pressure moments and the pressure row (pressure option), or null
+  void realSpace(const Real3* F, const Real3* T, const real* S, Real3* U, Real3* W, real* E, bool add,
+                 const real* sp = nullptr, real* P = nullptr);
+  void waveSpace(const Real3* F, const Real3* T, const real* S, Real3* U, Real3* W, real* E, bool add,
+                 const real* sp = nullptr, real* P = nullptr);
 
   Parameters parameters_;
   Chosen chosen_;
@@ -210,10 +251,11 @@ class SpectralEwaldFTS {
   double keyRadius_ = 0;
   std::unique_ptr<NeighbourList> list_;
   std::unique_ptr<FFTPlan<real>> forwardPlan_, inversePlan_;
-  DeviceBuffer<real> grid_;               // 6 M³ reals (H, then G and G″)
-  DeviceBuffer<Complex<real>> spectrum_;  // 6 (M/2+1) M² modes
+  DeviceBuffer<real> grid_;               // 6 M³ reals (H, then G and G″); pressure: 7 (hybrid: H, s; G, G″, p)
+  DeviceBuffer<Complex<real>> spectrum_;  // the same number of (M/2+1) M² mode blocks
   DeviceBuffer<int> rowCount_, rowStart_, column_, overlap_;
   DeviceBuffer<real> blocks_;
+  DeviceBuffer<real> pressureBlocks_;  // pressure option: 17 per block, same pattern as blocks_
 };
 
 }  // namespace stokesian
