@@ -13,10 +13,12 @@
 #include "Interactor/FreeSpaceFTSMobility.h"
 #include "Interactor/lubrication/NearFieldResistance.h"
 #include "Interactor/seasd/StokesianDynamicsSolver.h"
+#include "Interactor/spectralewald/SpectralEwaldFTS.h"
 #include "core/Box.h"
 #include "core/ParticleData.h"
 #include "core/System.h"
 #include "utils/Error.h"
+#include "reference/PeriodicFTSEwald.h"
 
 using namespace stokesian;
 
@@ -114,9 +116,8 @@ struct Solved {
   Eigen::VectorXd x, S;
   StokesianDynamicsSolver::Result result;
 };
-Solved solveSD(ParticleData& particles, const NearFieldResistance& near, double eta, const Problem& pr,
-               StokesianDynamicsSolver::Parameters sp) {
-  DenseGrandMobility far(particles, eta);
+Solved solveSD(ParticleData& particles, GrandMobility& far, const NearFieldResistance& near, double eta,
+               const Problem& pr, StokesianDynamicsSolver::Parameters sp) {
   StokesianDynamicsSolver solver(particles, sp);
   DeviceBuffer<Real3> F(pr.force), T(pr.torque), U, W;
   DeviceBuffer<real> S;
@@ -160,7 +161,8 @@ TEST(StokesianDynamicsSolver, TwoSpheresRecoverTheExactTwoBodyResistance) {
     const Problem pr = randomProblem(2, 5);
     StokesianDynamicsSolver::Parameters sp;
     sp.tolerance = doublePrecision ? 1e-9 : 1e-4;
-    const Solved sd = solveSD(particles, near, eta, pr, sp);
+    DenseGrandMobility far(particles, eta);
+    const Solved sd = solveSD(particles, far, near, eta, pr, sp);
     const DenseSolution want = solveDense(denseNearField(exact), pr.forcing6, pr.strain);
     const double eU = relative(sd.x, want.x), eS = relative(sd.S, want.S);
     std::printf("[ SD       ] two spheres s = %.2f: outer %d, inner %d (%d solves), residual %.1e | U error %.1e, S error %.1e\n",
@@ -204,7 +206,8 @@ TEST(StokesianDynamicsSolver, NestedIterationSolvesTheDenseResistanceProblem) {
     StokesianDynamicsSolver::Parameters sp;
     sp.tolerance = doublePrecision ? 1e-8 : 1e-4;
     sp.preconditioned = preconditioned;
-    const Solved sd = solveSD(particles, near, eta, pr, sp);
+    DenseGrandMobility far(particles, eta);
+    const Solved sd = solveSD(particles, far, near, eta, pr, sp);
     const double eU = relative(sd.x, want.x), eS = relative(sd.S, want.S);
     std::printf("[ SD       ] N = %d %s: outer %d, inner %d (%d solves) | U error %.1e, S error %.1e\n", n,
                 preconditioned ? "preconditioned  " : "unpreconditioned", sd.result.outerIterations,
@@ -216,6 +219,64 @@ TEST(StokesianDynamicsSolver, NestedIterationSolvesTheDenseResistanceProblem) {
     iterations[preconditioned ? 0 : 1] = sd.result.outerIterations;
   }
   EXPECT_LE(iterations[0], iterations[1]);
+}
+
+// A sheared periodic bidisperse suspension with the Spectral Ewald far field: the SD solution
+// matches the dense direct solve of 𝔐_Ewald⁻¹ + R^nf, 𝔐_Ewald the converged double Ewald sum of the
+// test reference (test/reference/PeriodicFTSEwald.h), to the far-field tolerance.
+TEST(StokesianDynamicsSolver, PeriodicShearedSuspensionWithTheSpectralEwaldFarField) {
+  System system{System::Parameters{3, 0, "warning"}};
+  const double eta = 0.9, L = 16, strain = 0.3;  // half the face spacing > the lubrication cutoff 2(a_i + a_j)
+  const Box box = Box::periodic(real(L)).sheared(real(strain));
+  const int n = 30;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> unit(-0.5, 0.5);
+  std::vector<Real3> x;
+  std::vector<real> a;
+  while (int(x.size()) < n) {
+    const real ai = x.size() % 2 ? real(1.5) : real(1);
+    const Real3 c{real(unit(rng) * L), real(unit(rng) * L), real(unit(rng) * L)};
+    bool ok = true;
+    for (std::size_t j = 0; j < x.size() && ok; ++j) {
+      const Real3 d = box.minimumImage(c - x[j]);
+      ok = std::sqrt(double(norm2(d))) > 1.05 * (ai + a[j]);
+    }
+    if (ok) x.push_back(c), a.push_back(ai);
+  }
+  ParticleData particles(system, n);
+  particles.setPositions(x);
+  particles.setRadii(a);
+  NearFieldResistance near(particles);
+  near.assemble(box, eta);
+  SpectralEwaldFTS::Parameters ep;
+  ep.tolerance = doublePrecision ? 1e-8 : 1e-5;
+  SpectralEwaldFTS far(ep);
+  far.setConfiguration(particles, box, eta);
+  // The dense periodic reference, in storage order.
+  namespace ref = stokesian::reference;
+  ref::PeriodicFTSEwald::Parameters rp = ref::PeriodicFTSEwald::box(box);
+  rp.viscosity = eta;
+  const ref::PeriodicFTSEwald ewald(rp);
+  const std::vector<Real3> xs = particles.positions().toHost();
+  const std::vector<real> as = particles.radii().toHost();
+  std::vector<ref::Vec3> xr;
+  for (const Real3& r : xs) xr.push_back({double(r.x), double(r.y), double(r.z)});
+  const std::vector<double> Md = ewald.dense(xr, std::vector<double>(as.begin(), as.end()));
+  Eigen::MatrixXd M(11 * n, 11 * n);
+  for (int r = 0; r < 11 * n; ++r)
+    for (int c = 0; c < 11 * n; ++c) M(r, c) = Md[std::size_t(r) * 11 * n + c];
+  const Problem pr = randomProblem(n, 21);
+  const DenseSolution want = solveDense(M.inverse() + denseNearField(near), pr.forcing6, pr.strain);
+  StokesianDynamicsSolver::Parameters sp;
+  sp.tolerance = doublePrecision ? 1e-8 : 1e-4;
+  const Solved sd = solveSD(particles, far, near, eta, pr, sp);
+  const double eU = relative(sd.x, want.x), eS = relative(sd.S, want.S);
+  std::printf("[ SD       ] periodic sheared N = %d (SE grid %d, P %d): outer %d, inner %d | U error %.1e, S error %.1e\n", n,
+              far.chosen().grid, far.chosen().support, sd.result.outerIterations, sd.result.innerIterations, eU, eS);
+  // SE's own error (its tolerance) and the outer residual, times the conditioning of 𝔐̃.
+  const double bound = 100 * std::max(ep.tolerance, sp.tolerance);
+  EXPECT_LT(eU, bound);
+  EXPECT_LT(eS, bound);
 }
 
 TEST(StokesianDynamicsSolver, RejectsBadInput) {

@@ -939,6 +939,21 @@ void SpectralEwaldFTS::apply(const DeviceBuffer<Real3>& F, const DeviceBuffer<Re
   realSpace(F.data(), T.data(), S.data(), U.data(), W.data(), E.data(), true);
 }
 
+int SpectralEwaldFTS::numberOfSpheres() const { return configured_ ? particles_->size() : 0; }
+
+void SpectralEwaldFTS::applySegments(const real* in, real* out) {
+  require(configured_, "SpectralEwaldFTS::applySegments before setConfiguration");
+  require(in != out, "SpectralEwaldFTS::applySegments: input and output must be distinct");
+  const int n = particles_->size();
+  const GrandMobilitySegments g{n};
+  const auto* F = reinterpret_cast<const Real3*>(in + g.force());
+  const auto* T = reinterpret_cast<const Real3*>(in + g.torque());
+  auto* U = reinterpret_cast<Real3*>(out + g.force());
+  auto* W = reinterpret_cast<Real3*>(out + g.torque());
+  waveSpace(F, T, in + g.stresslet(), U, W, out + g.stresslet(), false);
+  realSpace(F, T, in + g.stresslet(), U, W, out + g.stresslet(), true);
+}
+
 void SpectralEwaldFTS::applyRealSpace(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
                                       const DeviceBuffer<real>& S, DeviceBuffer<Real3>& U, DeviceBuffer<Real3>& W,
                                       DeviceBuffer<real>& E) {

@@ -131,6 +131,7 @@
 #include <memory>
 #include <string>
 
+#include "Interactor/GrandMobility.h"
 #include "core/Box.h"
 #include "utils/Buffer.h"
 #include "utils/FFT.h"
@@ -141,7 +142,7 @@ namespace stokesian {
 class NeighbourList;
 class ParticleData;
 
-class SpectralEwaldFTS {
+class SpectralEwaldFTS : public GrandMobility {
  public:
   // How the Faxén/multipole Laplacians of finite size enter (Sec. 3.2). Spreading always has the
   // source's in real space (Eq. (42)); gathering does the receiver's in wave space (hybrid, the
@@ -182,7 +183,7 @@ class SpectralEwaldFTS {
 
   explicit SpectralEwaldFTS(const Parameters& parameters);
   SpectralEwaldFTS() : SpectralEwaldFTS(Parameters{}) {}
-  ~SpectralEwaldFTS();
+  ~SpectralEwaldFTS() override;
   SpectralEwaldFTS(SpectralEwaldFTS&&) noexcept;
 
   // Chooses (first call, or when the box lengths, shearing, N or the largest radius change) the
@@ -198,6 +199,11 @@ class SpectralEwaldFTS {
                       DeviceBuffer<Real3>& U, DeviceBuffer<Real3>& W, DeviceBuffer<real>& E);
   void applyWaveSpace(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T, const DeviceBuffer<real>& S,
                       DeviceBuffer<Real3>& U, DeviceBuffer<Real3>& W, DeviceBuffer<real>& E);
+
+  // GrandMobility: apply() on one 11N vector in segment layout [F | T | S] -> [U | W | E]
+  // (Interactor/GrandMobility.h), for the SD solver; after setConfiguration.
+  int numberOfSpheres() const override;
+  void applySegments(const real* in, real* out) override;
 
   // The pressure option (Parameters::pressure; see the top): also the pressure moments Sp (N reals)
   // in, the pressure row P (N reals, -E∞) out; U, W, E as apply() plus the Q field of Sp.
