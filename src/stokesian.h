@@ -8,6 +8,7 @@
 #include "Integrator/BrownianDynamics.h"
 #include "Integrator/BrownianHydrodynamics.h"
 #include "Integrator/Integrator.h"
+#include "Integrator/StochasticTrapezoidal.h"
 #include "Interactor/DirectRPY.h"
 #include "Interactor/ExternalField.h"
 #include "Interactor/Interactor.h"

@@ -14,7 +14,8 @@
 //      2007) plus the periodic images of the point Blake tensor (the paper's periodized reference);
 //  (e) symmetry and positive definiteness of the assembled mobility, all three geometries;
 //  (f) Lanczos samples: covariance M (statistical, fixed seed, 4.5σ per entry);
-//  (g) RFD divergence against the finite difference of μ⊥(z) (statistical);
+//  (g) RFD divergence against the finite difference of μ⊥(z) (statistical); with rotations, the
+//      rotational drift Σ_j ∂_{r_j}·M^{ΩF}_{ij} against finite differences of apply() (two spheres);
 //  (h) bad input → InvalidArgument naming the value;
 //  (i) rotations (Parameters::torques, Eqs. (7), (11) by ES-kernel derivatives): S_τ against the
 //      finite difference of the imaged dipole envelope (the exact ∂_z of (9), footnote 48);
@@ -43,6 +44,7 @@
 #include "Interactor/dpstokes/ChebyshevSpreading.h"
 #include "Interactor/dpstokes/DoublyPeriodicFCMMobility.h"
 #include "reference/RotnePragerBlake.h"
+#include "utils/Philox.h"
 #include "stokesian.h"
 
 using namespace stokesian;
@@ -1337,6 +1339,132 @@ TEST(DoublyPeriodicFCMMobility, SlitPairMobilityIsSymmetricAndChangesSignInTheFa
   EXPECT_GT(perp[1], 0);  // d = 3
   for (std::size_t i = 0; i < ds.size(); ++i)
     if (ds[i] >= 4) EXPECT_LT(perp[i], -1.5e-4) << ds[i];
+}
+
+// ---- (g') rotational RFD drift -------------------------------------------------------------------
+
+TEST(DoublyPeriodicFCMMobility, RandomFiniteDifferenceGivesTheRotationalDrift) {
+  // addDivergence's angularDrift: (1/δ)[M(q + δW/2) − M(q − δW/2)] [W; 0], Ω rows, has the mean
+  // (∇·M)^Ω_i = Σ_j Σ_b ∂_{r_jb} M^{ΩF}_{ia,jb}. The reference: central finite differences
+  // (h = 0.05 R_h) of DP-FCM's own deterministic apply() with rotations, unit force on (j, b),
+  // at q ± h e_jb. One sphere above a wall: M^{ΩF}_{az} = 0 by the symmetry about the wall normal
+  // (a normal force does not turn it), so (∇·M)^Ω = ∂_z M^{ΩF}_{·z} = 0 (checked on the reference);
+  // the drift is a pair effect, checked here on two spheres at different heights (no symmetry).
+  // Statistics: per component, |mean − reference| < 5 standard errors of the sample mean (fixed
+  // seeds: reproducible) + the reference's own error (O(h²) and the grid rebuilt at z ± h: 2% of
+  // the largest reference component, plus 1e-5 μt0 for the grid's translation-invariance wiggle).
+  const Box box = Box::periodicXY(12, 12).bottomWall(0);
+  const Mob::Parameters p = torqueParameters(6);
+  const double h = 0.05, mut0 = 1 / (6 * kPi);
+  // Ω (all particles) for a unit force on (j, b) at configuration x.
+  const auto omegaColumn = [&](std::vector<Real3> x, int j, int b) {
+    MobilityRun run(box, x, p);
+    std::vector<Real3> F(x.size(), Real3{0, 0, 0}), T(x.size(), Real3{0, 0, 0}), U, W;
+    (&F[j].x)[b] = 1;
+    run.apply6(F, T, U, W);
+    return W;
+  };
+  const auto reference = [&](const std::vector<Real3>& x) {
+    std::vector<Double3> d(x.size(), Double3{0, 0, 0});
+    for (std::size_t j = 0; j < x.size(); ++j)
+      for (int b = 0; b < 3; ++b) {
+        std::vector<Real3> xp = x, xm = x;
+        (&xp[j].x)[b] += real(h);
+        (&xm[j].x)[b] -= real(h);
+        const std::vector<Real3> wp = omegaColumn(xp, int(j), b), wm = omegaColumn(xm, int(j), b);
+        for (std::size_t i = 0; i < x.size(); ++i) {
+          d[i].x += (double(wp[i].x) - wm[i].x) / (2 * h);
+          d[i].y += (double(wp[i].y) - wm[i].y) / (2 * h);
+          d[i].z += (double(wp[i].z) - wm[i].z) / (2 * h);
+        }
+      }
+    return d;
+  };
+  {
+    const std::vector<Double3> single = reference({{real(0.3), real(0.2), real(1.5)}});
+    std::printf("[ DP-FCM   ] one sphere at z = 1.5: FD (div M)^Omega = (%.2e, %.2e, %.2e) / mu_t0\n", single[0].x / mut0,
+                single[0].y / mut0, single[0].z / mut0);
+    for (int c = 0; c < 3; ++c) EXPECT_LT(std::fabs((&single[0].x)[c]) / mut0, 2e-4) << "component " << c;
+  }
+  const std::vector<Real3> x{{real(0.3), real(0.2), real(1.4)}, {real(2.3), real(1.1), real(2.2)}};
+  const std::vector<Double3> want = reference(x);
+  MobilityRun run(box, x, p);
+  // 200 samples (standard error ~1e-2 μt0): the mean is a loose check (see below) and CI time is
+  // better spent on the exact check; 1000 samples took ~75 s on 2 cores for a 2x tighter bound.
+  const int samples = 200;
+  double mean[2][3] = {}, sq[2][3] = {}, meanT[2][3] = {};
+  for (int s = 0; s < samples; ++s) {
+    DeviceBuffer<Real3> drift(std::vector<Real3>(2, Real3{0, 0, 0})), angular(std::vector<Real3>(2, Real3{0, 0, 0}));
+    run.mobility.addDivergence(7, std::uint64_t(s), drift, &angular);
+    const std::vector<Real3> d = angular.toHost(), t = drift.toHost();
+    for (int i = 0; i < 2; ++i)
+      for (int c = 0; c < 3; ++c) {
+        const double v = (&d[i].x)[c];
+        mean[i][c] += v / samples;
+        sq[i][c] += v * v / samples;
+        meanT[i][c] += double((&t[i].x)[c]) / samples;
+      }
+  }
+  double scale = 0;
+  for (int i = 0; i < 2; ++i)
+    for (int c = 0; c < 3; ++c) scale = std::max(scale, std::fabs((&want[i].x)[c]));
+  double largestZ = 0;
+  for (int i = 0; i < 2; ++i) {
+    std::printf("[ DP-FCM   ] pair, sphere %d: RFD <D^Omega> = (%+.3e, %+.3e, %+.3e), FD reference (%+.3e, %+.3e, %+.3e) "
+                "[/mu_t0]; translational <D> = (%+.2e, %+.2e, %+.2e)\n",
+                i, mean[i][0] / mut0, mean[i][1] / mut0, mean[i][2] / mut0, want[i].x / mut0, want[i].y / mut0,
+                want[i].z / mut0, meanT[i][0] / mut0, meanT[i][1] / mut0, meanT[i][2] / mut0);
+    for (int c = 0; c < 3; ++c) {
+      const double se = std::sqrt((sq[i][c] - mean[i][c] * mean[i][c]) / samples);
+      const double ref = (&want[i].x)[c];
+      largestZ = std::max(largestZ, std::fabs(ref) / se);
+      std::printf("[ DP-FCM   ]   sphere %d component %d: |mean - reference| = %.1e, standard error %.1e\n", i, c,
+                  std::fabs(mean[i][c] - ref) / mut0, se / mut0);
+      EXPECT_LT(std::fabs(mean[i][c] - ref), 5 * se + 0.02 * scale + 1e-5 * mut0)
+          << "sphere " << i << " component " << c << " (se " << se << ")";
+    }
+  }
+  // The pair drift is small (≲ 1e-3 μt0 here: it vanishes in free space, ε_abc ∂_b (r_c/r³) = 0, and
+  // is a wall-image effect) against the per-sample spread of the estimator, so the statistical
+  // check above bounds it only loosely; the exact check below verifies that the estimator is the
+  // Ω rows of the same two displaced solves.
+  std::printf("[ DP-FCM   ] largest |reference| = %.1f standard errors of the RFD mean\n", largestZ);
+  // Exact: one sample against (1/δ)[Ω(q + δW/2) − Ω(q − δW/2)] of apply() with [W; 0], W the
+  // documented Philox stream (RandomPurpose::MobilityDivergence, words 1–3, keyed on the id), the
+  // grid kept (the displaced configurations fit the grid built at q, as inside addDivergence).
+  for (std::uint64_t step : {3u, 11u}) {
+    DeviceBuffer<Real3> drift(std::vector<Real3>(2, Real3{0, 0, 0})), angular(std::vector<Real3>(2, Real3{0, 0, 0}));
+    run.mobility.addDivergence(7, step, drift, &angular);
+    const std::vector<Real3> D = drift.toHost(), DW = angular.toHost();
+    std::vector<Real3> W(2), zero(2, Real3{0, 0, 0});
+    for (int i = 0; i < 2; ++i) {
+      Philox rng(7, step, std::uint32_t(i), RandomPurpose::MobilityDivergence);
+      const Real4 g = rng.normal4();
+      W[i] = {g.x, g.y, g.z};
+    }
+    const real delta = real(Mob::rfdStep() * 1.0), half = real(0.5) * delta;
+    std::vector<Real3> U[2], O[2];
+    for (int side = 0; side < 2; ++side) {
+      std::vector<Real3> xs(2);
+      for (int i = 0; i < 2; ++i) xs[i] = x[i] + (side == 0 ? half : -half) * W[i];
+      run.particles.setPositions(xs);
+      run.mobility.setConfiguration(run.particles, run.state);
+      run.apply6(W, zero, U[side], O[side]);
+    }
+    run.particles.setPositions(x);
+    run.mobility.setConfiguration(run.particles, run.state);
+    double worst = 0, size = 0;
+    for (int i = 0; i < 2; ++i)
+      for (int c = 0; c < 3; ++c) {
+        const double manual = (double((&O[0][i].x)[c]) - (&O[1][i].x)[c]) / delta;
+        const double manualT = (double((&U[0][i].x)[c]) - (&U[1][i].x)[c]) / delta;
+        worst = std::max({worst, std::fabs(manual - (&DW[i].x)[c]), std::fabs(manualT - (&D[i].x)[c])});
+        size = std::max({size, std::fabs(manual), std::fabs(manualT)});
+      }
+    std::printf("[ DP-FCM   ] step %llu: one RFD sample vs the two solves by hand: max |diff| = %.1e (sample size %.1e)\n",
+                (unsigned long long)step, worst, size);
+    EXPECT_LE(worst, 1e-6 * size + 1e-9);  // the same arithmetic: equal to round-off
+  }
 }
 
 }  // namespace

@@ -9,9 +9,10 @@ namespace stokesian {
 
 namespace {
 // r += dt (u∞ + U + kT drift), U = M F + sqrt(2 kT / dt) M^{1/2} W from applyWithNoise, then wrap
-// into `box` (the box at the end of the step); orientations likewise from Ω when `rotation`.
+// into `box` (the box at the end of the step); orientations likewise from Ω (+ kT angularDrift,
+// the rotational Itô drift Σ_j ∂_{r_j}·M^{ΩF}_{ij}, where given) when `rotation`.
 void eulerMaruyamaHydrodynamicStep(ParticleData& particles, const SimulationState& start, const Box& box,
-                                   int strainShift, const Real3* drift, bool rotation) {
+                                   int strainShift, const Real3* drift, const Real3* angularDrift, bool rotation) {
   Real3* r = particles.positions().data();
   Int3* image = particles.images().data();
   const Real3* velocity = particles.velocities().data();
@@ -27,7 +28,9 @@ void eulerMaruyamaHydrodynamicStep(ParticleData& particles, const SimulationStat
     r[i] = box.wrap(ri + dt * u, n);
     image[i] = n;
     if (rotation) {
-      const Real3 phi = dt * (Real3{0, 0, -shearRate / 2} + angularVelocity[i]);
+      Real3 w = Real3{0, 0, -shearRate / 2} + angularVelocity[i];
+      if (angularDrift) w += kT * angularDrift[i];
+      const Real3 phi = dt * w;
       orientation[i] = normalized(rotationQuaternion(phi) * orientation[i]);
     }
   }, particles.system().stream());
@@ -39,7 +42,10 @@ BrownianHydrodynamics::BrownianHydrodynamics(ParticleData& particles, std::share
     : Integrator(particles, initialStateOf(parameters)), mobility_(std::move(mobility)) {
   require(mobility_ != nullptr, "BrownianHydrodynamics: null mobility");
   mobility_->setConfiguration(particles, state());  // validates the box for the solver now
-  if (mobility_->hasDivergence()) drift_.resize(particles.size());
+  if (mobility_->hasDivergence()) {
+    drift_.resize(particles.size());
+    if (mobility_->hasTorques()) angularDrift_.resize(particles.size());
+  }
 }
 
 void BrownianHydrodynamics::forwardTime() {
@@ -53,12 +59,14 @@ void BrownianHydrodynamics::forwardTime() {
                             std::uint64_t(start.step), p.velocities(), rotation ? &p.angularVelocities() : nullptr);
   if (mobility_->hasDivergence()) {
     drift_.fillZero(p.system().stream());
-    mobility_->addDivergence(p.system().seed(), std::uint64_t(start.step), drift_);
+    if (rotation) angularDrift_.fillZero(p.system().stream());
+    mobility_->addDivergence(p.system().seed(), std::uint64_t(start.step), drift_, rotation ? &angularDrift_ : nullptr);
   }
   int strainShift = 0;
   const Box end = boxAfterStep(strainShift);
-  eulerMaruyamaHydrodynamicStep(p, start, end, strainShift, mobility_->hasDivergence() ? drift_.data() : nullptr,
-                                rotation);
+  const bool divergence = mobility_->hasDivergence();
+  eulerMaruyamaHydrodynamicStep(p, start, end, strainShift, divergence ? drift_.data() : nullptr,
+                                divergence && rotation ? angularDrift_.data() : nullptr, rotation);
   completeStep(end);
 }
 

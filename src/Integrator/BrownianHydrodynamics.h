@@ -2,10 +2,13 @@
 // Euler–Maruyama Brownian dynamics with hydrodynamic interactions, over any Mobility:
 //   dr = [u∞(r) + M F + kT ∇·M] dt + sqrt(2 kT dt) M^{1/2} W,
 // with M F + sqrt(2 kT/dt) M^{1/2} W from one Mobility::applyWithNoise call,
-// (and the rotational analogue for solvers with torques), where M^{1/2} W is the solver's sample of
+// and, for solvers with torques, the rotational analogue
+//   dθ = [Ω∞ + (M [F; τ])_Ω + kT Σ_j ∂_{r_j}·M^{ΩF}_{ij}] dt + sqrt(2 kT dt) (M^{1/2} W)_Ω
+// (rotation vector dθ applied by quaternion; the rotational drift from Mobility::addDivergence's
+// angularDrift: for spheres M does not depend on orientation), where M^{1/2} W is the solver's sample of
 // covariance M (Mobility.h's unit-scaling convention) and ∇·M its divergence (zero for RPY in
-// free space and in periodic boxes). Midpoint/trapezoidal schemes for solvers with a
-// configuration-dependent divergence will sit beside this one.
+// free space and in periodic boxes). StochasticTrapezoidal.h is the predictor–corrector
+// alternative (second order in the deterministic part).
 #include <memory>
 #include <type_traits>
 #include <utility>
@@ -29,7 +32,7 @@ class BrownianHydrodynamics : public Integrator {
 
  private:
   std::shared_ptr<Mobility> mobility_;
-  DeviceBuffer<Real3> drift_;
+  DeviceBuffer<Real3> drift_, angularDrift_;
 };
 
 }  // namespace stokesian

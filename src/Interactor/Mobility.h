@@ -6,7 +6,8 @@
 //  * velocity = M·F (and Ω = M_ΩF F + M_ΩT T where the solver has rotations);
 //  * sampleSqrtMobility() returns a sample u with covariance <u u^T> = M exactly as M — unit
 //    scaling; the integrator multiplies by sqrt(2 kT / dt) to get a Brownian velocity;
-//  * divergence() returns ∇·M (no kT); zero where it vanishes (periodic or free-space RPY);
+//  * addDivergence() adds ∇·M (no kT); zero where it vanishes (periodic or free-space RPY); with
+//    torques also the rotational drift Σ_j ∂_{r_j}·M^{ΩF}_{ij} (see addDivergence below);
 //  * arrays are ParticleData's, in storage order; all work is queued on the System stream.
 //  * applyWithNoise() is M·F + c M^{1/2}W in one call, the product of a Brownian step, so that a
 //    solver can share work between the two (PSE does both wave-space parts in one grid pass);
@@ -51,9 +52,16 @@ class Mobility {
   virtual void applyWithNoise(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>* torques,
                               real noiseAmplitude, std::uint64_t seed, std::uint64_t step,
                               DeviceBuffer<Real3>& velocities, DeviceBuffer<Real3>* angularVelocities);
-  // Adds ∇·M to `drift`; the default is for solvers where it vanishes.
+  // Adds ∇·M to `drift` (drift_i += Σ_j ∂_{r_j}·M^{UF}_{ij}; the Itô drift of the positions is kT
+  // times it). When hasTorques() and angularDrift is non-null, also adds the rotational drift
+  // angularDrift_i += Σ_j ∂_{r_j}·M^{ΩF}_{ij}: for spheres M does not depend on the orientations,
+  // so this is the whole Itô drift of the orientation (times kT). Solvers without torques ignore
+  // angularDrift. Both buffers must hold one entry per particle. Estimators may be random (keyed
+  // on seed and step, e.g. random finite differences): then only the mean is ∇·M. The default is
+  // for solvers where the divergence vanishes.
   virtual bool hasDivergence() const { return false; }
-  virtual void addDivergence(std::uint64_t /*seed*/, std::uint64_t /*step*/, DeviceBuffer<Real3>& /*drift*/) {}
+  virtual void addDivergence(std::uint64_t /*seed*/, std::uint64_t /*step*/, DeviceBuffer<Real3>& /*drift*/,
+                             DeviceBuffer<Real3>* /*angularDrift*/ = nullptr) {}
   virtual MobilityReport report() const = 0;
 
  protected:

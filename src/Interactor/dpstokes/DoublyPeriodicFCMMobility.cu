@@ -434,28 +434,39 @@ void DoublyPeriodicFCMMobility::sampleSqrtMobility(std::uint64_t seed, std::uint
   report_.tolerance = parameters_.lanczosTolerance;
 }
 
-void DoublyPeriodicFCMMobility::addDivergence(std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& drift) {
+void DoublyPeriodicFCMMobility::addDivergence(std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& drift,
+                                              DeviceBuffer<Real3>* angularDrift) {
   require(configured_, "DoublyPeriodicFCMMobility::addDivergence before setConfiguration");
   ParticleData& p = *particles_;
   const int n = p.size();
   require(int(drift.size()) == n, "DoublyPeriodicFCMMobility::addDivergence: drift has ", drift.size(),
           " entries for ", n, " particles");
+  const bool rot = parameters_.torques && angularDrift != nullptr;
+  if (rot) {
+    require(int(angularDrift->size()) == n, "DoublyPeriodicFCMMobility::addDivergence: angularDrift has ",
+            angularDrift->size(), " entries for ", n, " particles");
+    require(angularDrift != &drift, "DoublyPeriodicFCMMobility::addDivergence: angularDrift must not be drift");
+  }
   const Stream& stream = p.system().stream();
   noise_.resize(n);
   shifted_.resize(n);
-  scratch_.resize(2 * std::size_t(n));
+  scratch_.resize((rot ? 4 : 2) * std::size_t(n));
   parallelFor(n, NormalNoise{seed, step, RandomPurpose::MobilityDivergence, p.ids().data(), noise_.data(), nullptr},
               stream);
   const real delta = real(rfdStep() * chosen_.radius);
   Real3* plus = scratch_.data();
   Real3* minus = scratch_.data() + n;
+  Real3* plusAngular = rot ? scratch_.data() + 2 * std::size_t(n) : nullptr;
+  Real3* minusAngular = rot ? scratch_.data() + 3 * std::size_t(n) : nullptr;
   // The displaced heights stay within the grid: |δW/2| ≪ the open-boundary margin (≥ α), and a
   // kernel reaching below a wall is folded by its image like any other (φ^W of ChebyshevSpreading.h).
+  // The torques are zero: [U; Ω] = M [W; 0], W on the translational dofs only.
   parallelFor(n, Displace{p.positions().data(), noise_.data(), real(0.5) * delta, shifted_.data()}, stream);
-  applyAt(shifted_.data(), noise_.data(), nullptr, plus, nullptr);
+  applyAt(shifted_.data(), noise_.data(), nullptr, plus, plusAngular);
   parallelFor(n, Displace{p.positions().data(), noise_.data(), real(-0.5) * delta, shifted_.data()}, stream);
-  applyAt(shifted_.data(), noise_.data(), nullptr, minus, nullptr);
+  applyAt(shifted_.data(), noise_.data(), nullptr, minus, minusAngular);
   parallelFor(n, AddScaledDifference{plus, minus, real(1) / delta, drift.data()}, stream);
+  if (rot) parallelFor(n, AddScaledDifference{plusAngular, minusAngular, real(1) / delta, angularDrift->data()}, stream);
 }
 
 }  // namespace stokesian

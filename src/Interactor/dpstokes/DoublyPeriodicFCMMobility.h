@@ -64,8 +64,15 @@
 // `support` (5 or 6); steps 2–4 as above, with β_M re-tuned by the monopole c(β) fit and β_D by
 // the dipole fit (each scaled to reproduce Table I at the table's β), so both keep R_h.
 // sampleSqrtMobility with angularVelocities: a 6N Lanczos sample of the full M (the rotational
-// noise from the same Philox stream, words 4–6). addDivergence: the translational drift ∂_r·M^tt
-// only (for spheres the orientation derivatives vanish; the interface carries no rotational drift).
+// noise from the same Philox stream, words 4–6). addDivergence with rotations: the same two
+// displaced solves with W on the translational dofs only, M(q ± δW/2) [W; 0] = [U±; Ω±], give
+// both drifts, (U+ − U−)/δ → Σ_j ∂_{r_j}·M^{UF}_{ij} and (Ω+ − Ω−)/δ → Σ_j ∂_{r_j}·M^{ΩF}_{ij} (for
+// spheres the orientation derivatives vanish, so that is the whole rotational Itô drift / kT).
+// For one sphere above a wall the rotational drift vanishes by symmetry (M^{ΩF}_{az} = 0 about
+// the wall normal); it is a pair effect, small (≲ 1e-3/(6πηR) for two spheres at R_h-scale gaps
+// above the wall, zero in free space) against the per-sample spread of the estimator (~0.15/(6πηR)),
+// so it is checked statistically only loosely and sample by sample against the two solves
+// (test_dp_fcm_mobility).
 // The open geometry's net-force constant acts on the forces only (the torque density has zero
 // net force in the continuum).
 #include <memory>
@@ -126,8 +133,10 @@ class DoublyPeriodicFCMMobility : public Mobility {
   void sampleSqrtMobility(std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& velocities,
                           DeviceBuffer<Real3>* angularVelocities) override;
   bool hasDivergence() const override { return true; }
-  // drift += (1/δ)[M(q + δW/2) − M(q − δW/2)] W (one RFD sample, see above).
-  void addDivergence(std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& drift) override;
+  // drift += (1/δ)[M(q + δW/2) − M(q − δW/2)] W (one RFD sample, see above); with torques and
+  // angularDrift non-null, angularDrift += the Ω rows of the same difference (else ignored).
+  void addDivergence(std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& drift,
+                     DeviceBuffer<Real3>* angularDrift = nullptr) override;
   MobilityReport report() const override { return report_; }
 
   const Parameters& parameters() const { return parameters_; }
