@@ -5,16 +5,19 @@
 // hydrodynamics with rotations, gravity, soft pair and wall repulsion, Brownian motion with the
 // thermal drift; in-plane packing fraction 0.4. Units: μm, s, pN.
 //   microrollers [--particles 2048] [--geometry wall|slit] [--steps 1000] [--dt 0.002]
-//                [--torque 1.42] [--output-every 50] [--seed K]
+//                [--torque 1.42] [--integrator trapezoidal|euler] [--output-every 50] [--seed K]
 // Writes microrollers.xyz (trajectory), microrollers_velocity.dat (time, mean rolling velocity
 // <v_x> over the last interval, mean height, fraction of the slow layer h < 2a) and, at the end,
 // microrollers_heights.dat (the height distribution over the second half of the run).
 // The time step: the papers' 0.01 s relies on lubrication-corrected mobilities; with the bare FCM
 // mobility the linear core of the repulsion (force 8 kT / 0.04 a = 0.8 pN) moves a sphere by up to
-// F M dt ≈ 0.4 μm per 0.01 s step, so the default is 0.002 s.
+// F M dt ≈ 0.4 μm per 0.01 s step, so the default is 0.002 s. Integrator: the stochastic
+// trapezoidal scheme of the papers' code (Integrator/StochasticTrapezoidal.h; default) or
+// Euler–Maruyama (BrownianHydrodynamics), both with the thermal drift by random finite differences.
 #include <stokesian.h>
 
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -25,12 +28,13 @@ using namespace stokesian;
 
 int main(int argc, char** argv) {
   System system(argc, argv);
-  system.requireOnlyOptions({"--particles", "--geometry", "--steps", "--dt", "--torque", "--output-every"});
+  system.requireOnlyOptions({"--particles", "--geometry", "--steps", "--dt", "--torque", "--integrator", "--output-every"});
   const int n = system.option("--particles", 2048);
   const std::string geometry = system.option("--geometry", "wall", {"wall", "slit"});
   const long steps = system.option("--steps", 1000L);
   const real dt = real(system.option("--dt", 0.002));
   const long every = system.option("--output-every", 50L);
+  const std::string scheme = system.option("--integrator", "trapezoidal", {"trapezoidal", "euler"});
 
   // The rollers of the reading guide §6 (μm, s, pN): radius, viscosity, kT, buoyant weight,
   // repulsion strength 8 kT and range 0.04 a. Default torque: that of a free sphere spinning at
@@ -48,7 +52,12 @@ int main(int argc, char** argv) {
   DoublyPeriodicFCMMobility::Parameters hydro;
   hydro.torques = true;
   hydro.support = 6;  // Table I, w = 6 for forces and torques
-  BrownianHydrodynamics dynamics(particles, DoublyPeriodicFCMMobility(hydro), {box, dt, kT, eta});
+  std::unique_ptr<Integrator> integrator;
+  if (scheme == "trapezoidal")
+    integrator = std::make_unique<StochasticTrapezoidal>(particles, DoublyPeriodicFCMMobility(hydro), DynamicsParameters{box, dt, kT, eta});
+  else
+    integrator = std::make_unique<BrownianHydrodynamics>(particles, DoublyPeriodicFCMMobility(hydro), DynamicsParameters{box, dt, kT, eta});
+  Integrator& dynamics = *integrator;
   SoftRepulsion::Parameters pair;
   pair.strength = 8 * kT;
   pair.range = real(0.04) * a;
@@ -93,7 +102,7 @@ int main(int argc, char** argv) {
   for (std::size_t b = 0; b < histogram.size(); ++b)
     std::fprintf(heightFile, "%.6g %.6g\n", (b + 0.5) * binWidth, samples ? histogram[b] / (samples * binWidth) : 0.0);
   std::fclose(heightFile);
-  std::printf("microrollers: %d particles (%s, L = %.1f um), %ld steps of %.3g s, torque %.3g pN um; wrote "
+  std::printf("microrollers: %d particles (%s, L = %.1f um), %ld %s steps of %.3g s, torque %.3g pN um; wrote "
               "microrollers.xyz, microrollers_velocity.dat, microrollers_heights.dat\n",
-              n, geometry.c_str(), double(L), steps, double(dt), double(torque));
+              n, geometry.c_str(), double(L), steps, scheme.c_str(), double(dt), double(torque));
 }
