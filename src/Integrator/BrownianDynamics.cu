@@ -33,8 +33,7 @@ void eulerMaruyamaStep(ParticleData& particles, const SimulationState& start, co
     const Real4 xi = noise.normal4();
     const real amplitude = sqrt(2 * kT * mobility * dt);
     Int3 n = image[i];
-    n.x += strainShift * n.y;
-    r[i] = box.wrap(ri + dt * u + amplitude * Real3{xi.x, xi.y, xi.z}, n);
+    r[i] = box.wrapFrom(ri + dt * u + amplitude * Real3{xi.x, xi.y, xi.z}, n, strainShift);
     image[i] = n;
     velocity[i] = u;
     if (rotation) {

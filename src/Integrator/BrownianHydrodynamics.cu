@@ -24,8 +24,7 @@ void eulerMaruyamaHydrodynamicStep(ParticleData& particles, const SimulationStat
     Real3 u = Real3{shearRate * ri.y, 0, 0} + velocity[i];
     if (drift) u += kT * drift[i];
     Int3 n = image[i];
-    n.x += strainShift * n.y;
-    r[i] = box.wrap(ri + dt * u, n);
+    r[i] = box.wrapFrom(ri + dt * u, n, strainShift);
     image[i] = n;
     if (rotation) {
       Real3 w = Real3{0, 0, -shearRate / 2} + angularVelocity[i];

@@ -39,8 +39,7 @@ struct PredictorStep {
     v[i] = vp;
     const Real3 ri = r0[i];
     Int3 n = image0[i];
-    n.x += strainShift * n.y;
-    r[i] = box.wrap(ri + dt * (Real3{shearRate * ri.y, 0, 0} + vp), n);
+    r[i] = box.wrapFrom(ri + dt * (Real3{shearRate * ri.y, 0, 0} + vp), n, strainShift);
     image[i] = n;
     if (rotation) {
       Real3 wp = w[i];
@@ -81,9 +80,8 @@ struct CorrectorStep {
     v[i] = mean;
     const Real3 ri = r0[i];
     Int3 n = image0[i];
-    n.x += strainShift * n.y;
     const Real3 flow{shearRate * (ri.y + real(0.5) * dt * vp[i].y), 0, 0};
-    r[i] = box.wrap(ri + dt * (flow + mean), n);
+    r[i] = box.wrapFrom(ri + dt * (flow + mean), n, strainShift);
     image[i] = n;
     if (rotation) {
       Real3 wc = w[i];

@@ -77,6 +77,13 @@ class Box {
     return fromFractional(s);
   }
 
+  // wrap() for a position whose image counts refer to a box whose Lees–Edwards offset differs by
+  // strainShift (Integrator::boxAfterStep): image.x carried by strainShift · image.y first.
+  SK_HD Real3 wrapFrom(Real3 r, Int3& image, int strainShift) const {
+    image.x += strainShift * image.y;
+    return wrap(r, image);
+  }
+
   // Brings r into the primary cell; adds the number of lattice vectors removed to `image`.
   SK_HD Real3 wrap(Real3 r, Int3& image) const {
     Real3 s = toFractional(r);

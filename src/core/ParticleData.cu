@@ -244,8 +244,7 @@ void ParticleData::wrapIntoBox(const Box& box, int strainShift) {
   Int3* image = image_.data();
   parallelFor(n_, SK_LAMBDA(int i) {
     Int3 n = image[i];
-    n.x += strainShift * n.y;
-    r[i] = box.wrap(r[i], n);
+    r[i] = box.wrapFrom(r[i], n, strainShift);
     image[i] = n;
   }, system_.stream());
 }
