@@ -25,10 +25,11 @@ if [ "$stage" = all ] || [ "$stage" = tests ]; then
   grep -E "tests passed|tests failed|Failed|\*\*\*" "$out/ctest.log" | tail -30
 fi
 # Every JSON line goes to one file per stage (the device tool returns at most 8 files). Each
-# benchmark gets at most 150 s, so that one slow case cannot eat the whole device session.
+# benchmark has a time cap, so that one slow case cannot eat the whole device session; the
+# issues' headline benchmarks come first.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  for b in benchmark_bd benchmark_pair_forces benchmark_pse benchmark_lubrication benchmark_dpstokes; do
-    [ -x "$build/examples/$b" ] && timeout 150 "$build/examples/$b" 2>/dev/null | tee -a "$out/benchmarks.json"
+  for b in benchmark_pse:120 benchmark_dpstokes:120 benchmark_lubrication:90 benchmark_bd:40 benchmark_pair_forces:30; do
+    [ -x "$build/examples/${b%%:*}" ] && timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/benchmarks.json"
   done
 fi
 pse=$build/examples/benchmark_pse
