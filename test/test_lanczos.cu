@@ -109,12 +109,13 @@ struct SymmetricMatrix {
       }
     return a;
   }
-  Vector squareRootTimes(const Vector& v) const {
+  // A^power v, power = 1/2 or -1/2.
+  Vector powerTimes(const Vector& v, double power = 0.5) const {
     Vector c(n, 0.0), x(n, 0.0);
     for (int k = 0; k < n; ++k)
       for (int i = 0; i < n; ++i) c[k] += q[std::size_t(i) * n + k] * v[i];
     for (int i = 0; i < n; ++i)
-      for (int k = 0; k < n; ++k) x[i] += q[std::size_t(i) * n + k] * std::sqrt(lambda[k]) * c[k];
+      for (int k = 0; k < n; ++k) x[i] += q[std::size_t(i) * n + k] * std::pow(lambda[k], power) * c[k];
     return x;
   }
 };
@@ -215,7 +216,7 @@ TEST(Lanczos, DenseRandomSpdMatrixErrorFollowsTheTolerance) {
     const SymmetricMatrix a = randomSpd(n, 0.1, 10, gen);
     DeviceOperator op = DeviceOperator::fromDense(a.dense(), n, stream);
     const Vector v = gaussianVector(n, gen);
-    const Vector reference = a.squareRootTimes(v);
+    const Vector reference = a.powerTimes(v);
     // kappa = 100: the plain three-term recurrence reaches these tolerances as well.
     for (bool full : {true, false}) {
       int previousIterations = 0;
@@ -233,6 +234,30 @@ TEST(Lanczos, DenseRandomSpdMatrixErrorFollowsTheTolerance) {
         previousIterations = s.result.iterations;
       }
     }
+  }
+}
+
+// Parameters::inverse: A^(-1/2) v (SEASD's far-field Brownian force, Eq. (73)) to the same error
+// bound, on the dense random SPD matrices (κ = 100) of the test above.
+TEST(Lanczos, InverseSquareRootOfADenseRandomSpdMatrixFollowsTheTolerance) {
+  const Stream stream = Stream::create();
+  std::mt19937 gen(8);
+  const int n = 120;
+  const SymmetricMatrix a = randomSpd(n, 0.1, 10, gen);
+  DeviceOperator op = DeviceOperator::fromDense(a.dense(), n, stream);
+  const Vector v = gaussianVector(n, gen);
+  const Vector reference = a.powerTimes(v, -0.5), forward = a.powerTimes(v, 0.5);
+  for (double tolerance : tolerancesForThisBuild()) {
+    LanczosSqrt::Parameters p = withTolerance(tolerance);
+    p.inverse = true;
+    LanczosSqrt solver(n, p, stream);
+    const Sample s = lanczosSqrt(solver, op.matvec(), v);
+    const double error = relativeError(s.x, reference);
+    SCOPED_TRACE(::testing::Message() << "tolerance " << tolerance << ": " << s.result.iterations << " iterations, error "
+                                      << error);
+    EXPECT_LT(s.result.relativeChange, tolerance);
+    EXPECT_LT(error, errorBound(tolerance));
+    EXPECT_GT(relativeError(s.x, forward), 0.5);  // not the square root
   }
 }
 
@@ -383,7 +408,7 @@ TEST(Lanczos, EigenvectorIsAnInvariantSubspaceAndConvergesInOneIteration) {
   LanczosSqrt solver50(50, LanczosSqrt::Parameters{}, stream);
   const Sample e = lanczosSqrt(solver50, dense.matvec(), q);
   EXPECT_LE(e.result.iterations, 2);
-  EXPECT_LT(relativeError(e.x, a.squareRootTimes(q)), errorBound(1e-3));
+  EXPECT_LT(relativeError(e.x, a.powerTimes(q)), errorBound(1e-3));
 }
 
 TEST(Lanczos, ZeroVectorGivesZeroWithoutIterating) {
@@ -423,7 +448,7 @@ TEST(Lanczos, BasisIsKeptAcrossCallsAndTheResultMayOverwriteTheInput) {
     const LanczosSqrt::Result r = solver.compute(op.matvec(), buffer.data(), buffer.data());  // in place
     stream.synchronize();
     const std::vector<real> x = buffer.toHost();
-    EXPECT_LT(relativeError(Vector(x.begin(), x.end()), a.squareRootTimes(u)), errorBound(1e-4));
+    EXPECT_LT(relativeError(Vector(x.begin(), x.end()), a.powerTimes(u)), errorBound(1e-4));
     EXPECT_LE(r.iterations, capacity);
     EXPECT_EQ(solver.basisCapacity(), capacity);
   }

@@ -222,7 +222,8 @@ void LanczosSqrt::Impl::orthogonalize(int j) {
   krylov::batchedDot(w.data(), 1, n, w.data(), scalars.data() + 1, firstScratch(), secondScratch(), s);
 }
 
-// y = sqrt(T_m) e_1 from T_m = Z diag(lambda) Z^T, as y = Z (sqrt(lambda) * (Z^T e_1)). Z is kept
+// y = sqrt(T_m) e_1 from T_m = Z diag(lambda) Z^T, as y = Z (sqrt(lambda) * (Z^T e_1)) (inverse:
+// 1/sqrt(lambda)). Z is kept
 // as its QL rotations, Z = G_1 .. G_R: the first row of Z is e_1^T G_1 .. G_R (rotations in
 // order), and Z u is G_1 (.. (G_R u)) (in reverse), each rotation O(1); so a check costs
 // O(m^2) rather than the O(m^3) of forming Z. Returns the smallest eigenvalue (the caller rejects
@@ -243,7 +244,8 @@ double LanczosSqrt::Impl::squareRootStep(int m) {
     y[g.i] = g.c * a - g.s * b;
     y[g.i + 1] = g.s * a + g.c * b;
   }
-  for (int k = 0; k < m; ++k) y[k] *= std::sqrt(eigenvalues[k]);
+  for (int k = 0; k < m; ++k)
+    y[k] = parameters.inverse ? y[k] / std::sqrt(eigenvalues[k]) : y[k] * std::sqrt(eigenvalues[k]);
   for (auto g = rotations.rbegin(); g != rotations.rend(); ++g) {  // y = Z y (u <- G u)
     const double a = y[g->i], b = y[g->i + 1];
     y[g->i] = g->c * a + g->s * b;

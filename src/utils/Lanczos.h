@@ -1,15 +1,18 @@
 #pragma once
-// LanczosSqrt: x = sqrt(A) v for a symmetric positive-definite operator A that is known only
+// LanczosSqrt: x = sqrt(A) v (or, with Parameters::inverse, x = A^(-1/2) v) for a symmetric
+// positive-definite operator A that is known only
 // through its action out = A in (a "matvec"), by the Krylov method of Ando, Chow, Saad & Skolnick,
 // J. Chem. Phys. 137, 064106 (2012), Sec. II C 1. This is how Brownian dynamics draws noise with
-// covariance 2 kT M dt from a mobility M it never forms: x = sqrt(M) ξ with ξ ~ N(0, 1).
+// covariance 2 kT M dt from a mobility M it never forms: x = sqrt(M) ξ with ξ ~ N(0, 1); and how
+// Stokesian dynamics draws the far-field Brownian force of covariance 2 kT 𝔐⁻¹ / dt (SEASD Eq. (73),
+// the Lanczos alternative to the paper's IVP scheme, Eqs. (74)-(76)): x = 𝔐^(-1/2) ψ.
 //
 // Method (Ando et al. 2012, Sec. II C 1). The Lanczos process on A with v_1 = v / ||v|| builds an
 // orthonormal basis V_m = [v_1 .. v_m] of the Krylov space span{v, Av, .., A^(m-1) v} and the
 // tridiagonal T_m = V_m^T A V_m (alpha_j on the diagonal, beta_j beside it) through
 //     beta_j v_{j+1} = A v_j - alpha_j v_j - beta_(j-1) v_(j-1),
 // and approximates
-//     sqrt(A) v ≈ x_m = ||v|| V_m sqrt(T_m) e_1.
+//     sqrt(A) v ≈ x_m = ||v|| V_m sqrt(T_m) e_1    (inverse: T_m^(-1/2) in place of sqrt(T_m)).
 // sqrt(T_m) e_1 is computed on the host, in double, from the eigen-decomposition of T_m by implicit
 // QL (the algorithm of symmetricTridiagonalEigen below), O(m^2) per iteration: the eigenvectors
 // are applied as the product of their Givens rotations, never formed (about 1.2 m^2 rotations at
@@ -69,6 +72,9 @@ class LanczosSqrt {
     int maxIterations = 100;
     // Orthogonalise against every previous Lanczos vector (see above).
     bool fullReorthogonalization = true;
+    // x = A^(-1/2) v instead of sqrt(A) v (the same iteration and stopping rule; convergence is
+    // governed by the condition number as for sqrt(A), the small eigenvalues weighing more).
+    bool inverse = false;
   };
   struct Result {
     int iterations = 0;             // Lanczos iterations = matvecs done (0 for v = 0)
@@ -89,7 +95,8 @@ class LanczosSqrt {
   LanczosSqrt(const LanczosSqrt&) = delete;
   LanczosSqrt& operator=(const LanczosSqrt&) = delete;
 
-  // result = sqrt(A) v (see above). v = 0 gives result = 0 after 0 iterations.
+  // result = sqrt(A) v, or A^(-1/2) v with Parameters::inverse (see above). v = 0 gives result = 0
+  // after 0 iterations.
   Result compute(const MatVec& matvec, const real* v, real* result);
 
   int size() const;
