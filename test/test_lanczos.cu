@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <random>
@@ -15,6 +16,7 @@
 
 #include "utils/Buffer.h"
 #include "utils/Error.h"
+#include "utils/InverseSqrtIVP.h"
 #include "utils/Lanczos.h"
 #include "utils/Launch.h"
 #include "utils/Stream.h"
@@ -259,6 +261,47 @@ TEST(Lanczos, InverseSquareRootOfADenseRandomSpdMatrixFollowsTheTolerance) {
     EXPECT_LT(error, errorBound(tolerance));
     EXPECT_GT(relativeError(s.x, forward), 0.5);  // not the square root
   }
+}
+
+// SEASD's IVP scheme (utils/InverseSqrtIVP.h, Eqs. (74)-(76)) for A^(-1/2) v: second order in Δτ
+// (the trapezoidal rule) down to its solver tolerance, against the exact result, and its cost
+// against Lanczos (Parameters::inverse) at the same accuracy.
+TEST(Lanczos, InverseSquareRootByTheIvpSchemeIsSecondOrderAndCostsMoreThanLanczos) {
+  const Stream stream = Stream::create();
+  std::mt19937 gen(13);
+  const int n = 100;
+  const SymmetricMatrix a = randomSpd(n, 0.2, 5, gen);  // κ = 25, a far-field 𝔐's range
+  DeviceOperator op = DeviceOperator::fromDense(a.dense(), n, stream);
+  const Vector v = gaussianVector(n, gen);
+  const Vector reference = a.powerTimes(v, -0.5);
+  double previous = 0;
+  int ivpMatvecs = 0;
+  // Halving Δτ quarters the error down to the floor the solves leave, κ · solverTolerance (~2e-4
+  // in float), so the steps stay above it.
+  for (double step : {0.5, 0.25, 0.125, 0.1}) {
+    InverseSqrtIVP::Parameters p;
+    p.stepSize = step;
+    p.solverTolerance = doubleBuild ? 1e-10 : 1e-5;
+    InverseSqrtIVP ivp(n, p, stream);
+    DeviceBuffer<real> in(toReal(v)), out(v.size());
+    const InverseSqrtIVP::Result r = ivp.compute(op.matvec(), in.data(), out.data());
+    const std::vector<real> x = out.toHost();
+    const double error = relativeError(Vector(x.begin(), x.end()), reference);
+    std::printf("[ Lanczos  ] IVP step %.2f: %d steps, %d matvecs, error %.2e\n", step, r.steps, r.matvecs, error);
+    if (previous > 0 && step != 0.1) EXPECT_LT(error, 0.35 * previous) << "step " << step;  // 1/4 per halving
+    previous = error;
+    if (step == 0.1) {
+      EXPECT_LT(error, 1e-2);
+      ivpMatvecs = r.matvecs;
+    }
+  }
+  LanczosSqrt::Parameters lp = withTolerance(1e-3);
+  lp.inverse = true;
+  LanczosSqrt lanczos(n, lp, stream);
+  const Sample s = lanczosSqrt(lanczos, op.matvec(), v);
+  std::printf("[ Lanczos  ] Lanczos A^(-1/2) at tolerance 1e-3: %d matvecs, error %.2e\n", s.result.iterations,
+              relativeError(s.x, reference));
+  EXPECT_LT(s.result.iterations, ivpMatvecs);
 }
 
 TEST(Lanczos, IterationsGrowWithTheConditionNumberAndTheCapThrows) {
