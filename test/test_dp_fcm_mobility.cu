@@ -636,6 +636,14 @@ TEST(DoublyPeriodicFCMMobility, RandomFiniteDifferenceGivesTheDivergence) {
     EXPECT_LT(std::fabs(mean[c] - expected), 5 * se + 1e-3 * mu0) << "component " << c;
   }
   EXPECT_GT(want, 0.1 * mu0);  // the divergence is not trivially zero here
+  // The analytic derivative of the Swan–Brady (RPY + Blake) perpendicular self mobility,
+  // μ⊥/μ0 = 1 - 9/8 s + 1/2 s³ - 1/8 s⁵ (s = R/z): dμ⊥/dz = μ0 (9/8 R/z² - 3/2 R³/z⁴ + 5/8 R⁵/z⁶).
+  // FCM blobs differ from RPY spheres near the wall (~1% in μ⊥ at z = 2 R, more in its slope) and
+  // the periodic images of this L = 12 R box add to the slope: bounded at 5%.
+  const double analytic = mu0 * (9.0 / 8 / (z * z) - 1.5 / std::pow(z, 4) + 5.0 / 8 / std::pow(z, 6));
+  std::printf("[ DP-FCM   ] d mu_perp/dz at z = %g: RFD %.4e, FCM finite difference %.4e, Swan-Brady %.4e\n", z, mean[2],
+              want, analytic);
+  EXPECT_NEAR(mean[2], analytic, 0.05 * analytic + 5 * std::sqrt((sq[2] - mean[2] * mean[2]) / samples));
 }
 
 // ---- (h) bad input -----------------------------------------------------------------------------
