@@ -267,15 +267,15 @@ void StokesianDynamicsSolver::prepare(const NearFieldResistance& nearField, doub
     rhs_.resize(11 * std::size_t(n)), y_.resize(11 * std::size_t(n)), work_.resize(11 * std::size_t(n));
     work2_.resize(11 * std::size_t(n)), g_.resize(6 * std::size_t(n));
   }
-  DeviceBuffer<int> failed(static_cast<std::size_t>(n));
+  failed_.resize(std::size_t(n));
   parallelFor(n,
               DiagonalBlocks{nearField.view(), p.radii().data(), lambda_, viscosity, nearDiagonalInverse_.data(),
-                             outerBlockInverse_.data(), failed.data()},
+                             outerBlockInverse_.data(), failed_.data()},
               stream);
   parallelFor(n, StressletDiagonal{p.radii().data(), viscosity, outerBlockInverse_.data() + 36 * std::size_t(n)}, stream);
-  const int i = algorithms::transformReduce(n, FirstFailure{failed.data(), n}, n, algorithms::Minimum{}, stream);
+  const int i = algorithms::transformReduce(n, FirstFailure{failed_.data(), n}, n, algorithms::Minimum{}, stream);
   if (i < n) {
-    const int kind = failed.toHost()[i];
+    const int kind = failed_.toHost()[i];
     require(false, "StokesianDynamicsSolver: the ", kind == 1 ? "near-field block R^nf_ii + lambda I" : "preconditioner block",
             " of particle ", p.ids().toHost()[i], " is singular (lambda = ", lambda_, ")");
   }

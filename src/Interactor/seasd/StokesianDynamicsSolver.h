@@ -92,6 +92,7 @@ class StokesianDynamicsSolver {
   DeviceBuffer<double> outerBlockInverse_;     // 36 N + N: the 6x6 and stresslet parts of Eq. (59)
   DeviceBuffer<double> uw_, ft_, se_, xE_;     // NearFieldResistance's interleaved double vectors
   DeviceBuffer<real> rhs_, y_, work_, work2_, g_;
+  DeviceBuffer<int> failed_;                   // per sphere: which diagonal block was singular
 };
 
 }  // namespace stokesian
