@@ -1,6 +1,6 @@
 // StokesianDynamicsSolver (SEASD Eqs. (53)-(59)): the nested GMRES solution of the SD mobility
 // problem against dense direct solves in double of the same resistance model, and the two-body
-// exactness of SD (𝔐⁻¹ + R^nf = R^exact for two spheres in free space).
+// exactness of SD (𝔐⁻¹ + R^nf = R^exact for two spheres in free space); SEASD-nf's Table 1 fits.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -12,6 +12,7 @@
 #include "Interactor/DenseGrandMobility.h"
 #include "Interactor/FreeSpaceFTSMobility.h"
 #include "Interactor/lubrication/NearFieldResistance.h"
+#include "Interactor/seasd/MeanFieldDiffusivities.h"
 #include "Interactor/seasd/StokesianDynamicsSolver.h"
 #include "Interactor/spectralewald/SpectralEwaldFTS.h"
 #include "core/Box.h"
@@ -299,4 +300,26 @@ TEST(StokesianDynamicsSolver, RejectsBadInput) {
   EXPECT_THROW(solver.solve(far, near, 1, F, T, {}, U, W, S), InvalidArgument);  // 3 forces for 2 spheres
   DeviceBuffer<Real3> F2(std::vector<Real3>(2));
   EXPECT_THROW(solver.solve(far, near, 0, F2, T, {}, U, W, S), InvalidArgument);  // viscosity 0
+}
+
+// SEASD-nf's Table 1 fits (λ = 2, y₂ = 0.5) at φ = 0.45 and 0.2 against the values the reading
+// guide evaluates from them independently (shared/papers/notes/seasd-reading-guide.md §9, to the 3
+// digits printed there), and the mean-field self mobility built on them.
+TEST(MeanFieldDiffusivities, Table1FitsGiveTheGuideValues) {
+  const auto table = seasd::bidisperseTable1();
+  const double want45[4] = {0.535, 0.428, 0.872, 0.712}, want20[4] = {0.767, 0.699, 0.953, 0.881};
+  for (int s = 0; s < 2; ++s) {
+    EXPECT_NEAR(table[s].translation.at(0.45), want45[s], 6e-4) << "species " << s + 1;
+    EXPECT_NEAR(table[s].rotation.at(0.45), want45[2 + s], 6e-4) << "species " << s + 1;
+    EXPECT_NEAR(table[s].translation.at(0.2), want20[s], 6e-4) << "species " << s + 1;
+    EXPECT_NEAR(table[s].rotation.at(0.2), want20[2 + s], 6e-4) << "species " << s + 1;
+    EXPECT_DOUBLE_EQ(table[s].translation.at(0), 1.0);
+  }
+  const double eta = 0.7, a = 2;
+  const seasd::MeanFieldSelfMobility m = seasd::meanFieldSelfMobility(table[1], a, eta, 0.45);
+  EXPECT_NEAR(m.translation * 6 * pi * eta * a, 0.428, 6e-4);
+  EXPECT_NEAR(m.rotation * 8 * pi * eta * a * a * a, 0.712, 6e-4);
+  EXPECT_NEAR(m.strain, 3 / (20 * pi * eta * a * a * a), 1e-15);
+  EXPECT_THROW(table[0].translation.at(0.7), InvalidArgument);  // beyond the fitted range
+  EXPECT_THROW(seasd::meanFieldSelfMobility(table[0], -1, eta, 0.3), InvalidArgument);
 }
