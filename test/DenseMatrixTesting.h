@@ -1,7 +1,7 @@
 #pragma once
 // Small dense-matrix checks shared by the mobility tests (test_grand_mobility, test_ewald_fts,
 // test_dp_fcm_mobility), symmetry, and positive definiteness by Cholesky, and the random
-// orthogonal matrices of the Krylov solver tests (test_lanczos, test_gmres).
+// orthogonal matrices and host vector helpers of the Krylov solver tests (test_lanczos, test_gmres).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -9,6 +9,24 @@
 #include <vector>
 
 namespace stokesian::testing {
+
+inline std::vector<double> gaussianVector(int n, std::mt19937& gen) {
+  std::normal_distribution<double> normal;
+  std::vector<double> v(n);
+  for (double& x : v) x = normal(gen);
+  return v;
+}
+inline double norm(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s);
+}
+// ||x - reference|| / ||reference||
+inline double relativeError(const std::vector<double>& x, const std::vector<double>& reference) {
+  double d = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) d += (x[i] - reference[i]) * (x[i] - reference[i]);
+  return std::sqrt(d) / norm(reference);
+}
 
 // A random n x n orthogonal matrix (row-major; columns orthonormal): Gram–Schmidt, twice, on
 // Gaussian columns.

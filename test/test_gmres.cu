@@ -23,6 +23,9 @@
 #include "DenseMatrixTesting.h"
 
 using namespace stokesian;
+using stokesian::testing::gaussianVector;
+using stokesian::testing::norm;
+using stokesian::testing::relativeError;
 
 namespace {
 
@@ -99,22 +102,6 @@ struct DeviceMatrix {
 
 // ---- Host references in double
 
-Vector gaussianVector(int n, std::mt19937& gen) {
-  std::normal_distribution<double> normal;
-  Vector v(n);
-  for (double& x : v) x = normal(gen);
-  return v;
-}
-double norm(const Vector& v) {
-  double s = 0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s);
-}
-double relativeError(const Vector& x, const Vector& reference) {
-  double d = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) d += (x[i] - reference[i]) * (x[i] - reference[i]);
-  return std::sqrt(d) / norm(reference);
-}
 Vector multiply(const Matrix& a, const Vector& x) {
   const int n = int(x.size());
   Vector y(n, 0.0);

@@ -291,6 +291,9 @@ TEST(StokesianDynamicsSolver, RejectsBadInput) {
   sp = {};
   sp.lambda = -1;
   EXPECT_THROW(StokesianDynamicsSolver(particles, sp), InvalidArgument);
+  sp = {};
+  sp.tolerance = 1e-17;  // below what GMRES can reach in either precision
+  EXPECT_THROW(StokesianDynamicsSolver(particles, sp), InvalidArgument);
   NearFieldResistance near(particles);
   near.assemble(Box::periodic(50), 1);
   DenseGrandMobility far(particles, 1);

@@ -17,8 +17,8 @@
 #include <stokesian.h>
 
 #include <cmath>
-#include <memory>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -35,12 +35,16 @@ int main(int argc, char** argv) {
   const real dt = real(system.option("--dt", 0.002));
   const long every = system.option("--output-every", 50L);
   const std::string scheme = system.option("--integrator", "trapezoidal", {"trapezoidal", "euler"});
+  require(n > 0, "microrollers: --particles must be positive, got ", n);
+  require(steps >= 0, "microrollers: --steps must be >= 0, got ", steps);
+  require(every > 0, "microrollers: --output-every must be positive, got ", every);
 
   // The rollers of the reading guide §6 (μm, s, pN): radius, viscosity, kT, buoyant weight,
   // repulsion strength 8 kT and range 0.04 a. Default torque: that of a free sphere spinning at
   // 2π·9 Hz, 8πηa³Ω (the experiments' field frequency).
   const real a = real(1.0155), eta = real(0.957e-3), kT = real(0.0040749841), weight = real(0.0303);
   const real torque = real(system.option("--torque", 8 * M_PI * eta * a * a * a * 2 * M_PI * 9));
+  require(std::isfinite(torque), "microrollers: --torque must be finite, got ", torque);
   const real L = real(std::sqrt(M_PI * a * a * n / 0.4));
   const Box plane = Box::periodicXY(L, L);
   const Box box = geometry == "slit" ? plane.slit(0, 6 * a) : plane.bottomWall(0);

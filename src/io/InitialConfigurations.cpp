@@ -50,7 +50,9 @@ std::vector<Real3> cubicLattice(const Box& box, int n, real jitter, std::uint64_
 std::vector<Real3> squareLayer(const Box& box, int n, real zLow, real zHigh, real jitter, std::uint64_t seed) {
   require(n > 0, "squareLayer: number of points must be positive, got ", n);
   require(box.isPeriodic(0) && box.isPeriodic(1), "squareLayer: needs a box periodic in x and y, got ", box.describe());
-  require(zLow <= zHigh, "squareLayer: height range [", zLow, ", ", zHigh, "] is empty");
+  require(std::isfinite(zLow) && std::isfinite(zHigh) && zLow <= zHigh, "squareLayer: height range [", zLow, ", ",
+          zHigh, "] is empty or not finite");
+  require(jitter >= 0 && std::isfinite(jitter), "squareLayer: jitter must be finite and >= 0, got ", jitter);
   const Real3 L = box.lengths();
   const int columns = int(std::ceil(std::sqrt(double(n) * L.x / L.y)));
   const int rows = (n + columns - 1) / columns;

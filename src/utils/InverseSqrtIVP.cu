@@ -25,6 +25,8 @@ InverseSqrtIVP::InverseSqrtIVP(int size, const Parameters& parameters, const Str
           parameters.stepSize);
   require(parameters.solverTolerance > 0 && parameters.solverTolerance < 1,
           "InverseSqrtIVP: solverTolerance must be in (0, 1), got ", parameters.solverTolerance);
+  require(parameters.maxSolverIterations >= 1, "InverseSqrtIVP: maxSolverIterations must be >= 1, got ",
+          parameters.maxSolverIterations);
   FlexibleGMRES::Parameters gp;
   gp.tolerance = real(parameters.solverTolerance);
   gp.maxIterations = parameters.maxSolverIterations;

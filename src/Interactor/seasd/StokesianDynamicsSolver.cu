@@ -1,6 +1,7 @@
 #include "Interactor/seasd/StokesianDynamicsSolver.h"
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "Interactor/GrandMobility.h"
@@ -237,6 +238,12 @@ StokesianDynamicsSolver::StokesianDynamicsSolver(ParticleData& particles, const 
           "StokesianDynamicsSolver: innerTolerance must be in [0, 1) (0: tolerance / 10), got ", p.innerTolerance);
   require(p.lambda >= 0 && std::isfinite(p.lambda), "StokesianDynamicsSolver: lambda must be >= 0 (0: 6 pi eta a_min), got ",
           p.lambda);
+  // The inner solves run at a tenth of the outer tolerance by default; GMRES cannot go below 10 ε.
+  const double floor = 10 * double(std::numeric_limits<real>::epsilon());
+  const double inner = p.innerTolerance > 0 ? p.innerTolerance : p.tolerance / 10;
+  require(p.tolerance >= floor && inner >= floor, "StokesianDynamicsSolver: tolerance ", p.tolerance,
+          " (inner tolerance ", inner, ") is impossible in ", sizeof(real) == 4 ? "float" : "double",
+          ": both must be at least ", floor);
   require(p.restart >= 1, "StokesianDynamicsSolver: restart must be >= 1, got ", p.restart);
   require(p.maxIterations >= 1 && p.maxInnerIterations >= 1, "StokesianDynamicsSolver: iteration limits must be >= 1, got ",
           p.maxIterations, " and ", p.maxInnerIterations);
