@@ -1,7 +1,7 @@
 #pragma once
 // parallelFor(n, body, stream): calls body(i) for every i in [0, n).
 //  * CUDA: a grid-stride kernel on `stream` (asynchronous, like any kernel launch);
-//  * CPU:  an OpenMP `parallel for` (returns when done).
+//  * CPU:  an OpenMP `parallel for` (returns when done; serial below serialLoopBelow).
 // `body` is an SK_LAMBDA or a functor with an SK_HD operator()(int). This is the only way
 // Stokesian's portable code launches work; include this header only from .cu files.
 #include "utils/Backend.h"
@@ -32,9 +32,12 @@ void parallelFor(int n, const Body& body, const Stream& stream = {}) {
   SK_CUDA_CHECK_LAUNCH(parallelForKernel);
 }
 #else
+// Loops shorter than this run on the calling thread: waking the team costs more than such a
+// loop (and far more when the cores are shared, e.g. by tests running side by side).
+constexpr int serialLoopBelow = 4096;
 template <class Body>
 void parallelFor(int n, const Body& body, const Stream& = {}) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= serialLoopBelow)
   for (int i = 0; i < n; ++i) body(i);
 }
 #endif
