@@ -1,6 +1,7 @@
 // StokesianDynamicsSolver (SEASD Eqs. (53)-(59)): the nested GMRES solution of the SD mobility
 // problem against dense direct solves in double of the same resistance model, and the two-body
-// exactness of SD (𝔐⁻¹ + R^nf = R^exact for two spheres in free space); SEASD-nf's Table 1 fits.
+// exactness of SD (𝔐⁻¹ + R^nf = R^exact for two spheres in free space); the pressure moments by the
+// ordering rule (SEASD Sec. 2.3) likewise; SEASD-nf's Table 1 fits.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -19,6 +20,9 @@
 #include "core/ParticleData.h"
 #include "core/System.h"
 #include "utils/Error.h"
+#include "utils/SymmetricTraceless.h"
+#include "ErrorTesting.h"
+#include "ResistanceTesting.h"
 #include "reference/PeriodicFTSEwald.h"
 
 using namespace stokesian;
@@ -26,26 +30,6 @@ using namespace stokesian;
 namespace {
 
 constexpr bool doublePrecision = sizeof(real) == 8;
-
-// R^nf (or R^exact) of a NearFieldResistance as a dense 11N x 11N matrix, interleaved per sphere:
-// rows [F T S], columns [U W x_E] (NearFieldResistance.h).
-Eigen::MatrixXd denseNearField(const NearFieldResistance& R) {
-  const lubrication::NearFieldMatrixHost h = R.toHost();
-  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(11 * h.n, 11 * h.n);
-  for (int i = 0; i < h.n; ++i)
-    for (int k = h.rowStart[i]; k < h.rowStart[i + 1]; ++k) {
-      const int j = h.column[k];
-      for (int a = 0; a < 6; ++a) {
-        for (int b = 0; b < 6; ++b) D(11 * i + a, 11 * j + b) = h.fu[k * 36 + 6 * a + b];
-        for (int b = 0; b < 5; ++b) D(11 * i + a, 11 * j + 6 + b) = h.fe[k * 30 + 5 * a + b];
-      }
-      for (int a = 0; a < 5; ++a) {
-        for (int b = 0; b < 6; ++b) D(11 * i + 6 + a, 11 * j + b) = h.su[k * 30 + 6 * a + b];
-        for (int b = 0; b < 5; ++b) D(11 * i + 6 + a, 11 * j + 6 + b) = h.se[k * 25 + 5 * a + b];
-      }
-    }
-  return D;
-}
 
 // The mobility problem of a dense FTS resistance R (interleaved, rows [F T S], columns [U W x_E]):
 // R_FU x = F^P - R_FE x_E, S = R_SU x + R_SE x_E, with x_E = -E∞ on every sphere.
@@ -78,21 +62,6 @@ DenseSolution solveDense(const Eigen::MatrixXd& R, const Eigen::VectorXd& forcin
   return out;
 }
 
-// 𝔐 of FreeSpaceFTSMobility (interleaved [U W E] x [F T S]) for the particles' positions and radii.
-Eigen::MatrixXd denseFarField(ParticleData& particles, double eta) {
-  const std::vector<Real3> x = particles.positions().toHost();
-  const std::vector<real> a = particles.radii().toHost();
-  std::vector<Double3> p;
-  for (const Real3& r : x) p.push_back({double(r.x), double(r.y), double(r.z)});
-  const FreeSpaceFTSMobility M(p, std::vector<double>(a.begin(), a.end()), eta);
-  const std::vector<double> d = M.dense();
-  const int D = 11 * int(x.size());
-  Eigen::MatrixXd out(D, D);
-  for (int r = 0; r < D; ++r)
-    for (int c = 0; c < D; ++c) out(r, c) = d[std::size_t(r) * D + c];
-  return out;
-}
-
 struct Problem {
   std::vector<Real3> force, torque;
   std::array<double, 5> strain;
@@ -115,15 +84,16 @@ Problem randomProblem(int n, unsigned seed) {
 
 struct Solved {
   Eigen::VectorXd x, S;
+  Eigen::VectorXd pressure;  // N, when requested
   StokesianDynamicsSolver::Result result;
 };
 Solved solveSD(ParticleData& particles, GrandMobility& far, const NearFieldResistance& near, double eta,
-               const Problem& pr, StokesianDynamicsSolver::Parameters sp) {
+               const Problem& pr, StokesianDynamicsSolver::Parameters sp, bool withPressure = false) {
   StokesianDynamicsSolver solver(particles, sp);
   DeviceBuffer<Real3> F(pr.force), T(pr.torque), U, W;
-  DeviceBuffer<real> S;
+  DeviceBuffer<real> S, Sp;
   Solved out;
-  out.result = solver.solve(far, near, eta, F, T, pr.strain, U, W, S);
+  out.result = solver.solve(far, near, eta, F, T, pr.strain, U, W, S, withPressure ? &Sp : nullptr);
   const std::vector<Real3> u = U.toHost(), w = W.toHost();
   const std::vector<real> s = S.toHost();
   const int n = particles.size();
@@ -133,8 +103,150 @@ Solved solveSD(ParticleData& particles, GrandMobility& far, const NearFieldResis
     for (int c = 0; c < 6; ++c) out.x(6 * i + c) = v[c];
     for (int c = 0; c < 5; ++c) out.S(5 * i + c) = s[5 * i + c];
   }
+  if (withPressure) {
+    const std::vector<real> p = Sp.toHost();
+    out.pressure.resize(n);
+    for (int i = 0; i < n; ++i) out.pressure(i) = p[i];
+  }
   return out;
 }
+
+// ---- Pressure moments (SEASD Sec. 2.3) --------------------------------------------------------------
+
+// The near-field pressure rows of a NearFieldResistance (PU, PE) as a dense N x 11N matrix,
+// columns interleaved [U W x_E] per sphere (x_C = 0: no expansion).
+Eigen::MatrixXd denseNearFieldPressure(const NearFieldResistance& R) {
+  const lubrication::NearFieldMatrixHost h = R.toHost();
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(h.n, 11 * h.n);
+  for (int i = 0; i < h.n; ++i)
+    for (int k = h.rowStart[i]; k < h.rowStart[i + 1]; ++k) {
+      const int j = h.column[k];
+      for (int b = 0; b < 6; ++b) D(i, 11 * j + b) = h.pu[k * 6 + b];
+      for (int b = 0; b < 5; ++b) D(i, 11 * j + 6 + b) = h.pe[k * 5 + b];
+    }
+  return D;
+}
+
+// From a compressible 𝔐 (row-major (12N)², rows 12i + [U Ω E P], columns 12j + [F T S s]): the FTS
+// part (11N, interleaved) and the interaction pressure-moment rows 4πa_i³p'(x_i) = -(16/3)πηa_i³ P_i
+// (GrandMobility.h; the factor is checked against Eq. (31) directly below), N x 11N.
+struct CompressibleFarField {
+  Eigen::MatrixXd M, pressure;
+};
+CompressibleFarField splitCompressible(const std::vector<double>& m12, const std::vector<real>& a, double eta) {
+  const int n = int(a.size()), m = 12 * n;
+  CompressibleFarField out{Eigen::MatrixXd(11 * n, 11 * n), Eigen::MatrixXd(n, 11 * n)};
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int q = 0; q < 11; ++q) {
+        for (int p = 0; p < 11; ++p) out.M(11 * i + p, 11 * j + q) = m12[std::size_t(12 * i + p) * m + 12 * j + q];
+        const double ai = a[i];
+        out.pressure(i, 11 * j + q) = -16.0 / 3 * pi * eta * ai * ai * ai * m12[std::size_t(12 * i + 11) * m + 12 * j + q];
+      }
+  return out;
+}
+
+// z = [x_i; x_E] per sphere (11N interleaved; x 6N interleaved, x_E = -E∞).
+Eigen::VectorXd rigidBodyData(const Eigen::VectorXd& x6, const std::array<double, 5>& E) {
+  const int n = int(x6.size()) / 6;
+  Eigen::VectorXd z(11 * n);
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < 6; ++c) z(11 * i + c) = x6(6 * i + c);
+    for (int c = 0; c < 5; ++c) z(11 * i + 6 + c) = -E[c];
+  }
+  return z;
+}
+
+// The ordering rule in dense form: with x the dense solution and z = [x; x_E], the far-field
+// moments [F^ff T^ff S^ff] = 𝔐⁻¹z (Eq. (56)), and s = (far-field pressure rows)·𝔐⁻¹z +
+// (near-field pressure rows)·z.
+Eigen::VectorXd densePressureMoments(const CompressibleFarField& far, const Eigen::MatrixXd& nearPressure,
+                                     const Eigen::VectorXd& x6, const std::array<double, 5>& E) {
+  const Eigen::VectorXd z = rigidBodyData(x6, E);
+  return far.pressure * far.M.fullPivLu().solve(z) + nearPressure * z;
+}
+
+// x (6N interleaved) and x_E = -E∞ as NearFieldResistance's double vectors.
+struct NearFieldInput {
+  std::vector<double> uw, xE;
+};
+NearFieldInput nearFieldInput(const Eigen::VectorXd& x6, const std::array<double, 5>& E) {
+  const int n = int(x6.size()) / 6;
+  NearFieldInput in{std::vector<double>(x6.data(), x6.data() + 6 * n), std::vector<double>(5 * std::size_t(n))};
+  for (int i = 0; i < n; ++i)
+    for (int c = 0; c < 5; ++c) in.xE[5 * i + c] = -E[c];
+  return in;
+}
+
+// Spheres on a jittered lattice (2 x 4 x 2 sites, spacing 3.4), radii 1 and 1.25: gaps 0.6-1.6 at the
+// nearest sites, so that most neighbours are in lubrication range.
+void jitteredLattice(ParticleData& particles, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.25, 0.25);
+  std::vector<Real3> x;
+  std::vector<real> a;
+  for (int i = 0; i < particles.size(); ++i) {
+    x.push_back({real(3.4 * (i % 2) + jitter(rng)), real(3.4 * ((i / 2) % 4) + jitter(rng)),
+                 real(3.4 * (i / 8) + jitter(rng))});
+    a.push_back(i % 3 == 1 ? real(1.25) : real(1));
+  }
+  particles.setPositions(x);
+  particles.setRadii(a);
+}
+
+// A sheared periodic suspension of n random non-overlapping spheres (radii alternating 1 and
+// largeRadius, gaps above 5% of contact), with the near field and the Spectral Ewald far field
+// (tolerance 1e-8 in double, 1e-5 in float; optionally with pressure moments) configured, and the
+// converged double Ewald reference (test/reference/PeriodicFTSEwald.h) with the positions and
+// radii in storage order.
+struct ShearedSuspension {
+  const double eta = 0.9;
+  Box box;
+  ParticleData particles;
+  NearFieldResistance near;
+  SpectralEwaldFTS::Parameters farParameters;
+  SpectralEwaldFTS far;
+  stokesian::reference::PeriodicFTSEwald ewald;
+  std::vector<stokesian::reference::Vec3> x;
+  std::vector<double> a;
+
+  ShearedSuspension(System& system, int n, double L, double strain, double largeRadius, unsigned seed, bool pressure)
+      : box(Box::periodic(real(L)).sheared(real(strain))),
+        particles(system, n),
+        near(particles),
+        farParameters(farFieldParameters(pressure)),
+        far(farParameters),
+        ewald(referenceParameters(box, eta)) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> unit(-0.5, 0.5);
+    std::vector<Real3> xs;
+    std::vector<real> as;
+    while (int(xs.size()) < n) {
+      const real ai = xs.size() % 2 ? real(largeRadius) : real(1);
+      const Real3 c{real(unit(rng) * L), real(unit(rng) * L), real(unit(rng) * L)};
+      bool ok = true;
+      for (std::size_t j = 0; j < xs.size() && ok; ++j) ok = std::sqrt(double(norm2(box.minimumImage(c - xs[j])))) > 1.05 * (ai + as[j]);
+      if (ok) xs.push_back(c), as.push_back(ai);
+    }
+    particles.setPositions(xs);
+    particles.setRadii(as);
+    near.assemble(box, eta);
+    far.setConfiguration(particles, box, eta);
+    for (const Real3& r : particles.positions().toHost()) x.push_back({double(r.x), double(r.y), double(r.z)});
+    for (real r : particles.radii().toHost()) a.push_back(r);
+  }
+  static SpectralEwaldFTS::Parameters farFieldParameters(bool pressure) {
+    SpectralEwaldFTS::Parameters p;
+    p.tolerance = doublePrecision ? 1e-8 : 1e-5;
+    p.pressure = pressure;
+    return p;
+  }
+  static stokesian::reference::PeriodicFTSEwald::Parameters referenceParameters(const Box& box, double eta) {
+    stokesian::reference::PeriodicFTSEwald::Parameters p = stokesian::reference::PeriodicFTSEwald::box(box);
+    p.viscosity = eta;
+    return p;
+  }
+};
 
 double relative(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() / b.norm(); }
 
@@ -164,7 +276,7 @@ TEST(StokesianDynamicsSolver, TwoSpheresRecoverTheExactTwoBodyResistance) {
     sp.tolerance = doublePrecision ? 1e-9 : 1e-4;
     DenseGrandMobility far(particles, eta);
     const Solved sd = solveSD(particles, far, near, eta, pr, sp);
-    const DenseSolution want = solveDense(denseNearField(exact), pr.forcing6, pr.strain);
+    const DenseSolution want = solveDense(stokesian::testing::denseNearField(exact), pr.forcing6, pr.strain);
     const double eU = relative(sd.x, want.x), eS = relative(sd.S, want.S);
     std::printf("[ SD       ] two spheres s = %.2f: outer %d, inner %d (%d solves), residual %.1e | U error %.1e, S error %.1e\n",
                 s, sd.result.outerIterations, sd.result.innerIterations, sd.result.innerSolves,
@@ -200,7 +312,7 @@ TEST(StokesianDynamicsSolver, NestedIterationSolvesTheDenseResistanceProblem) {
   NearFieldResistance near(particles);
   near.assemble(Box::periodic(300), eta);
   const Problem pr = randomProblem(n, 9);
-  const Eigen::MatrixXd R = denseFarField(particles, eta).inverse() + denseNearField(near);
+  const Eigen::MatrixXd R = stokesian::testing::denseFreeSpaceMobility(particles, eta).inverse() + stokesian::testing::denseNearField(near);
   const DenseSolution want = solveDense(R, pr.forcing6, pr.strain);
   int iterations[2] = {0, 0};
   for (bool preconditioned : {true, false}) {
@@ -227,47 +339,21 @@ TEST(StokesianDynamicsSolver, NestedIterationSolvesTheDenseResistanceProblem) {
 // test reference (test/reference/PeriodicFTSEwald.h), to the far-field tolerance.
 TEST(StokesianDynamicsSolver, PeriodicShearedSuspensionWithTheSpectralEwaldFarField) {
   System system{System::Parameters{3, 0, "warning"}};
-  const double eta = 0.9, L = 16, strain = 0.3;  // half the face spacing > the lubrication cutoff 2(a_i + a_j)
-  const Box box = Box::periodic(real(L)).sheared(real(strain));
   const int n = 30;
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> unit(-0.5, 0.5);
-  std::vector<Real3> x;
-  std::vector<real> a;
-  while (int(x.size()) < n) {
-    const real ai = x.size() % 2 ? real(1.5) : real(1);
-    const Real3 c{real(unit(rng) * L), real(unit(rng) * L), real(unit(rng) * L)};
-    bool ok = true;
-    for (std::size_t j = 0; j < x.size() && ok; ++j) {
-      const Real3 d = box.minimumImage(c - x[j]);
-      ok = std::sqrt(double(norm2(d))) > 1.05 * (ai + a[j]);
-    }
-    if (ok) x.push_back(c), a.push_back(ai);
-  }
-  ParticleData particles(system, n);
-  particles.setPositions(x);
-  particles.setRadii(a);
-  NearFieldResistance near(particles);
-  near.assemble(box, eta);
-  SpectralEwaldFTS::Parameters ep;
-  ep.tolerance = doublePrecision ? 1e-8 : 1e-5;
-  SpectralEwaldFTS far(ep);
-  far.setConfiguration(particles, box, eta);
+  // L = 16: half the face spacing > the lubrication cutoff 2(a_i + a_j).
+  ShearedSuspension s(system, n, /*L=*/16, /*strain=*/0.3, /*largeRadius=*/1.5, /*seed=*/4, /*pressure=*/false);
+  const double eta = s.eta;
+  ParticleData& particles = s.particles;
+  NearFieldResistance& near = s.near;
+  SpectralEwaldFTS& far = s.far;
+  const SpectralEwaldFTS::Parameters& ep = s.farParameters;
   // The dense periodic reference, in storage order.
-  namespace ref = stokesian::reference;
-  ref::PeriodicFTSEwald::Parameters rp = ref::PeriodicFTSEwald::box(box);
-  rp.viscosity = eta;
-  const ref::PeriodicFTSEwald ewald(rp);
-  const std::vector<Real3> xs = particles.positions().toHost();
-  const std::vector<real> as = particles.radii().toHost();
-  std::vector<ref::Vec3> xr;
-  for (const Real3& r : xs) xr.push_back({double(r.x), double(r.y), double(r.z)});
-  const std::vector<double> Md = ewald.dense(xr, std::vector<double>(as.begin(), as.end()));
+  const std::vector<double> Md = s.ewald.dense(s.x, s.a);
   Eigen::MatrixXd M(11 * n, 11 * n);
   for (int r = 0; r < 11 * n; ++r)
     for (int c = 0; c < 11 * n; ++c) M(r, c) = Md[std::size_t(r) * 11 * n + c];
   const Problem pr = randomProblem(n, 21);
-  const DenseSolution want = solveDense(M.inverse() + denseNearField(near), pr.forcing6, pr.strain);
+  const DenseSolution want = solveDense(M.inverse() + stokesian::testing::denseNearField(near), pr.forcing6, pr.strain);
   StokesianDynamicsSolver::Parameters sp;
   sp.tolerance = doublePrecision ? 1e-8 : 1e-4;
   const Solved sd = solveSD(particles, far, near, eta, pr, sp);
@@ -303,6 +389,235 @@ TEST(StokesianDynamicsSolver, RejectsBadInput) {
   EXPECT_THROW(solver.solve(far, near, 1, F, T, {}, U, W, S), InvalidArgument);  // 3 forces for 2 spheres
   DeviceBuffer<Real3> F2(std::vector<Real3>(2));
   EXPECT_THROW(solver.solve(far, near, 0, F2, T, {}, U, W, S), InvalidArgument);  // viscosity 0
+}
+
+// Two spheres (λ = 2) in free space in lubrication range: the SD pressure moments (far-field part
+// from the solved F^ff, S^ff, near-field part from R^nf on x) are the exact two-sphere ones, i.e.
+// NearFieldResistance's R^exact pressure rows (subtractFarField = false) applied to the SD solution.
+// This holds because the far-field pressure subtracted in R^nf (NearFieldResistance.h, step (3): the
+// free-space p' of the F, S of the inverted two-body far field, no Faxén terms) is exactly what
+// DenseGrandMobility's pressure rows give for the F^ff, S^ff of Eq. (56), 𝔐 being that two-body far
+// field; and also the pressure moment of the dense R^exact solution.
+TEST(StokesianDynamicsSolver, TwoSpheresPressureMomentsAreTheExactTwoBodyOnes) {
+  System system{System::Parameters{3, 0, "warning"}};
+  const double eta = 0.8;
+  for (double s : {2.02, 2.5, 3.5}) {
+    ParticleData particles(system, 2);
+    const double a1 = 1, a2 = 2, r = s * (a1 + a2) / 2;
+    const Double3 d{0.48, -0.6, 0.64};  // unit
+    particles.setPositions({{0, 0, 0}, {real(r * d.x), real(r * d.y), real(r * d.z)}});
+    particles.setRadii(std::vector<real>{real(a1), real(a2)});
+    const Box box = Box::periodic(200);
+    NearFieldResistance::Parameters np;
+    NearFieldResistance near(particles, np);
+    near.assemble(box, eta);
+    np.subtractFarField = false;
+    NearFieldResistance exact(particles, np);
+    exact.assemble(box, eta);
+    const Problem pr = randomProblem(2, 7);
+    StokesianDynamicsSolver::Parameters sp;
+    sp.tolerance = doublePrecision ? 1e-9 : 1e-4;
+    DenseGrandMobility far(particles, eta);
+    const Solved sd = solveSD(particles, far, near, eta, pr, sp, true);
+    // R^exact's pressure rows on the SD solution (isolates the pressure from the velocity error).
+    const NearFieldInput in = nearFieldInput(sd.x, pr.strain);
+    DeviceBuffer<double> uw(in.uw), xE(in.xE), p(std::vector<double>(2));
+    exact.applyPressure(uw.data(), xE.data(), nullptr, p.data());
+    const std::vector<double> ph = p.toHost();
+    const Eigen::VectorXd onSD = Eigen::Map<const Eigen::VectorXd>(ph.data(), 2);
+    const DenseSolution want = solveDense(stokesian::testing::denseNearField(exact), pr.forcing6, pr.strain);
+    const Eigen::VectorXd exactMoments = denseNearFieldPressure(exact) * rigidBodyData(want.x, pr.strain);
+    const double eOnSD = relative(sd.pressure, onSD), eExact = relative(sd.pressure, exactMoments);
+    std::printf("[ SD       ] two spheres s = %.2f: pressure moments %+.4e %+.4e | vs R^exact on the SD solution %.1e, "
+                "vs the exact solution %.1e\n",
+                s, sd.pressure(0), sd.pressure(1), eOnSD, eExact);
+    // Consistency is to the outer residual; the exact solution also carries the velocity error of
+    // the two-sphere exactness test (tables ~1e-6, float solves ~1e-4).
+    EXPECT_LT(eOnSD, doublePrecision ? 1e-7 : 1e-3) << "s = " << s;
+    EXPECT_LT(eExact, doublePrecision ? 1e-5 : 2e-3) << "s = " << s;
+  }
+}
+
+// The far-field pressure rows themselves: DenseGrandMobility::pressureMoments against a direct
+// double evaluation of Eqs. (28), (31), 4πa_i³p'(x_i) = a_i³ Σ_j [F_j·r/r³ + 3 r·S_j·r/r⁵],
+// r = x_i - x_j (F, S on the fluid: the physical Stokeslet and stresslet pressures), for well
+// separated spheres; torques make no pressure.
+TEST(StokesianDynamicsSolver, FarFieldPressureMomentsAreEquation31) {
+  System system{System::Parameters{3, 0, "warning"}};
+  const double eta = 1.3;
+  const int n = 8;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(-0.5, 0.5);
+  std::normal_distribution<double> g;
+  std::vector<Real3> x;
+  std::vector<real> a;
+  for (int i = 0; i < n; ++i) {
+    x.push_back({real(9 * (i % 2) + unit(rng)), real(9 * ((i / 2) % 2) + unit(rng)), real(9 * (i / 4) + unit(rng))});
+    a.push_back(real(1 + 0.5 * (i % 3)));
+  }
+  ParticleData particles(system, n);
+  particles.setPositions(x);
+  particles.setRadii(a);
+  DenseGrandMobility far(particles, eta);
+  ASSERT_TRUE(far.hasPressure());
+  const GrandMobilitySegments seg{n};
+  std::vector<real> in(seg.size());
+  for (real& v : in) v = real(g(rng));
+  std::vector<double> want(n, 0.0);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double r[3] = {double(x[i].x) - x[j].x, double(x[i].y) - x[j].y, double(x[i].z) - x[j].z};
+      const double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2], rr = std::sqrt(r2);
+      double S[3][3], s5[5];
+      for (int k = 0; k < 5; ++k) s5[k] = in[seg.stresslet() + 5 * j + k];
+      symmetricTracelessToMatrix(s5, S);
+      double fr = 0, rSr = 0;
+      for (int b = 0; b < 3; ++b) {
+        fr += in[seg.force() + 3 * j + b] * r[b];
+        for (int c = 0; c < 3; ++c) rSr += r[b] * S[b][c] * r[c];
+      }
+      const double ai = a[i];
+      want[i] += ai * ai * ai * (fr / (r2 * rr) + 3 * rSr / (r2 * r2 * rr));
+    }
+  DeviceBuffer<real> inDevice(in), out;
+  out.resize(n);
+  far.pressureMoments(inDevice.data(), out.data());
+  const std::vector<real> got = out.toHost();
+  double error = 0, scale = 0;
+  for (int i = 0; i < n; ++i) error = std::max(error, std::abs(got[i] - want[i])), scale = std::max(scale, std::abs(want[i]));
+  std::printf("[ SD       ] free-space pressure rows vs Eq. (31): max error %.1e of max |4 pi a^3 p'| %.2e\n", error, scale);
+  EXPECT_LT(error, (doublePrecision ? 1e-12 : 1e-5) * scale);
+  // Torques alone make no pressure.
+  for (int k = 0; k < seg.size(); ++k)
+    if (k < seg.torque() || k >= seg.stresslet()) in[k] = 0;
+  inDevice.copyFromHost(in);
+  far.pressureMoments(inDevice.data(), out.data());
+  for (real v : out.toHost()) EXPECT_EQ(v, real(0));
+}
+
+// N = 16 polydisperse spheres in free space, close pairs: the SD pressure moments against the dense
+// double reference of the same resistance problem with the same ordering rule (far-field pressure
+// rows on the dense-solved far-field moments 𝔐⁻¹[x; x_E], plus the near-field pressure rows on
+// [x; x_E]).
+TEST(StokesianDynamicsSolver, PressureMomentsFollowTheOrderingRuleInFreeSpace) {
+  System system{System::Parameters{3, 0, "warning"}};
+  const double eta = 1.1;
+  const int n = 16;
+  ParticleData particles(system, n);
+  jitteredLattice(particles, 17);
+  NearFieldResistance near(particles);
+  near.assemble(Box::periodic(300), eta);
+  const std::vector<Real3> xs = particles.positions().toHost();
+  const std::vector<real> as = particles.radii().toHost();
+  std::vector<Double3> xd;
+  for (const Real3& r : xs) xd.push_back({double(r.x), double(r.y), double(r.z)});
+  const FreeSpaceFTSMobility free(xd, std::vector<double>(as.begin(), as.end()), eta);
+  const CompressibleFarField ff = splitCompressible(free.denseWithPressure(), as, eta);
+  const Problem pr = randomProblem(n, 13);
+  const DenseSolution want = solveDense(ff.M.inverse() + stokesian::testing::denseNearField(near), pr.forcing6, pr.strain);
+  const Eigen::VectorXd wantP = densePressureMoments(ff, denseNearFieldPressure(near), want.x, pr.strain);
+  StokesianDynamicsSolver::Parameters sp;
+  sp.tolerance = doublePrecision ? 1e-8 : 1e-4;
+  DenseGrandMobility far(particles, eta);
+  const Solved sd = solveSD(particles, far, near, eta, pr, sp, true);
+  const double eU = relative(sd.x, want.x), eP = relative(sd.pressure, wantP);
+  std::printf("[ SD       ] free space N = %d: outer %d | U error %.1e, pressure-moment error %.1e (|s| = %.2e)\n", n,
+              sd.result.outerIterations, eU, eP, wantP.norm());
+  EXPECT_LT(eU, 100 * sp.tolerance);
+  EXPECT_LT(eP, 100 * sp.tolerance);
+}
+
+// A sheared periodic box with the Spectral Ewald far field and its pressure option: the pressure
+// rows (pressureMoments on random moments) and the SD pressure moments against the dense double
+// Ewald reference (test/reference/PeriodicFTSEwald.h, densePressure) with the same ordering rule.
+TEST(StokesianDynamicsSolver, PeriodicPressureMomentsWithTheSpectralEwaldFarField) {
+  System system{System::Parameters{3, 0, "warning"}};
+  const int n = 16;
+  // L = 13: half the face spacing at the largest strain (L/√5) > the lubrication cutoff 2(a_i + a_j) + skin.
+  ShearedSuspension s(system, n, /*L=*/13, /*strain=*/0.3, /*largeRadius=*/1.25, /*seed=*/8, /*pressure=*/true);
+  const double eta = s.eta;
+  ParticleData& particles = s.particles;
+  NearFieldResistance& near = s.near;
+  SpectralEwaldFTS& far = s.far;
+  const SpectralEwaldFTS::Parameters& ep = s.farParameters;
+  std::mt19937 rng(8);
+  const std::vector<real> as = particles.radii().toHost();
+  const CompressibleFarField ff = splitCompressible(s.ewald.densePressure(s.x, s.a), as, eta);
+
+  // The pressure rows alone, on random moments (segment layout in, interleaved reference).
+  std::normal_distribution<double> g;
+  const GrandMobilitySegments seg{n};
+  std::vector<real> moments(seg.size());
+  for (real& v : moments) v = real(g(rng));
+  Eigen::VectorXd interleaved(11 * n);
+  for (int i = 0; i < n; ++i)
+    for (int c = 0; c < 11; ++c)
+      interleaved(11 * i + c) = moments[c < 3 ? 3 * i + c : c < 6 ? seg.torque() + 3 * i + c - 3 : seg.stresslet() + 5 * i + c - 6];
+  DeviceBuffer<real> momentsDevice(moments), rows;
+  rows.resize(n);
+  far.pressureMoments(momentsDevice.data(), rows.data());
+  const std::vector<real> rh = rows.toHost();
+  Eigen::VectorXd got(n);
+  for (int i = 0; i < n; ++i) got(i) = rh[i];
+  const double eRows = relative(got, ff.pressure * interleaved);
+
+  const Problem pr = randomProblem(n, 23);
+  const DenseSolution want = solveDense(ff.M.inverse() + stokesian::testing::denseNearField(near), pr.forcing6, pr.strain);
+  const Eigen::VectorXd wantP = densePressureMoments(ff, denseNearFieldPressure(near), want.x, pr.strain);
+  StokesianDynamicsSolver::Parameters sp;
+  sp.tolerance = doublePrecision ? 1e-8 : 1e-4;
+  const Solved sd = solveSD(particles, far, near, eta, pr, sp, true);
+  const double eU = relative(sd.x, want.x), eP = relative(sd.pressure, wantP);
+  std::printf("[ SD       ] periodic sheared N = %d (SE grid %d, P %d): pressure rows error %.1e | outer %d, U error %.1e, "
+              "pressure-moment error %.1e\n",
+              n, far.chosen().grid, far.chosen().support, eRows, sd.result.outerIterations, eU, eP);
+  // SE's own error (its tolerance) and the outer residual, times the conditioning of 𝔐̃.
+  EXPECT_LT(eRows, 10 * ep.tolerance);
+  const double bound = 100 * std::max(ep.tolerance, sp.tolerance);
+  EXPECT_LT(eU, bound);
+  EXPECT_LT(eP, bound);
+}
+
+// Pressure moments from a far field without the capability: InvalidArgument naming it, before any
+// work (SpectralEwaldFTS without Parameters::pressure, and any GrandMobility that does not override).
+TEST(StokesianDynamicsSolver, RejectsPressureMomentsWithoutThePressureCapability) {
+  System system{System::Parameters{3, 0, "warning"}};
+  ParticleData particles(system, 2);
+  particles.setPositions({{0, 0, 0}, {real(2.5), 0, 0}});
+  particles.setRadii(1);
+  const Box box = Box::periodic(20);
+  NearFieldResistance near(particles);
+  near.assemble(box, 1);
+  StokesianDynamicsSolver solver(particles, StokesianDynamicsSolver::Parameters{});
+  DeviceBuffer<Real3> F(std::vector<Real3>(2)), T(std::vector<Real3>(2)), U, W;
+  DeviceBuffer<real> S, Sp;
+  SpectralEwaldFTS ewald(SpectralEwaldFTS::Parameters{});
+  ewald.setConfiguration(particles, box, 1);
+  EXPECT_FALSE(ewald.hasPressure());
+  const std::string m = stokesian::testing::messageOf([&] { solver.solve(ewald, near, 1, F, T, {}, U, W, S, &Sp); });
+  EXPECT_NE(m.find("SpectralEwaldFTS"), std::string::npos) << m;
+  EXPECT_NE(m.find("Parameters::pressure"), std::string::npos) << m;
+  DeviceBuffer<real> in(std::vector<real>(22)), out(std::vector<real>(2));
+  EXPECT_NE(stokesian::testing::messageOf([&] { ewald.pressureMoments(in.data(), out.data()); }).find("Parameters::pressure"),
+            std::string::npos);
+
+  struct Incompressible : GrandMobility {  // delegates the FTS product, keeps the defaults
+    DenseGrandMobility& dense;
+    explicit Incompressible(DenseGrandMobility& d) : dense(d) {}
+    void setConfiguration(ParticleData& p, const Box& box, double eta) override { dense.setConfiguration(p, box, eta); }
+    int numberOfSpheres() const override { return dense.numberOfSpheres(); }
+    void applySegments(const real* in, real* out) override { dense.applySegments(in, out); }
+    std::string name() const override { return "IncompressibleTestMobility"; }
+  };
+  DenseGrandMobility dense(particles, 1);
+  Incompressible incompressible(dense);
+  const std::string m2 = stokesian::testing::messageOf([&] { solver.solve(incompressible, near, 1, F, T, {}, U, W, S, &Sp); });
+  EXPECT_NE(m2.find("IncompressibleTestMobility"), std::string::npos) << m2;
+  EXPECT_NE(stokesian::testing::messageOf([&] { incompressible.pressureMoments(in.data(), out.data()); }).find("IncompressibleTestMobility"),
+            std::string::npos);
+  // Without the request it solves as before.
+  EXPECT_NO_THROW(solver.solve(incompressible, near, 1, F, T, {}, U, W, S));
 }
 
 // SEASD-nf's Table 1 fits (λ = 2, y₂ = 0.5) at φ = 0.45 and 0.2 against the values the reading

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "Interactor/FreeSpaceFTSMobility.h"
+#include "core/Box.h"
 #include "core/ParticleData.h"
 #include "core/System.h"
 #include "utils/Error.h"
@@ -18,7 +19,7 @@ int segmentIndex(int n, int i, int c) {
   return 6 * n + 5 * i + (c - 6);
 }
 
-struct DenseMatVec {  // out_r = Σ_c A_rc in_c, one thread per row, accumulated in double
+struct DenseMatVec {  // out_r = Σ_c A_rc in_c (rows of `size` entries), one thread per row, accumulated in double
   const real* matrix;
   const real* in;
   real* out;
@@ -36,6 +37,12 @@ DenseGrandMobility::DenseGrandMobility(ParticleData& particles, double viscosity
   setConfiguration(particles, viscosity);
 }
 
+void DenseGrandMobility::setConfiguration(ParticleData& particles, const Box& box, double viscosity) {
+  require(!box.isPeriodic(0) && !box.isPeriodic(1) && !box.isPeriodic(2) && !box.hasBottomWall() && !box.hasTopWall(),
+          "DenseGrandMobility: the free-space mobility needs an unbounded box, got ", box.describe());
+  setConfiguration(particles, viscosity);
+}
+
 void DenseGrandMobility::setConfiguration(ParticleData& particles, double viscosity) {
   particles_ = &particles;
   n_ = particles.size();
@@ -44,21 +51,38 @@ void DenseGrandMobility::setConfiguration(ParticleData& particles, double viscos
   std::vector<Double3> positions(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) positions[i] = {double(x[i].x), double(x[i].y), double(x[i].z)};
   const FreeSpaceFTSMobility free(positions, std::vector<double>(a.begin(), a.end()), viscosity);
-  const std::vector<double> interleaved = free.dense();
+  // Particle blocks of 12: rows [U Ω E P], columns [F T S s]; the pressure-moment column s is not
+  // used (the ordering rule: the interaction pressure moments are outputs, GrandMobility.h).
+  const std::vector<double> interleaved = free.denseWithPressure();
+  constexpr int b = FreeSpaceFTSMobility::pressureBlockSize, pressureRow = b - 1;
+  const std::size_t stride = std::size_t(b) * n_;
   const int size = 11 * n_;
-  std::vector<real> segmented(std::size_t(size) * std::size_t(size));
-  for (int i = 0; i < n_; ++i)
-    for (int p = 0; p < 11; ++p)
-      for (int j = 0; j < n_; ++j)
-        for (int q = 0; q < 11; ++q)
+  std::vector<real> segmented(std::size_t(size) * std::size_t(size)), pressure(std::size_t(n_) * std::size_t(size));
+  for (int i = 0; i < n_; ++i) {
+    // Eq. (28) with P_i = -(3/4η)p'(x_i):  4πa_i³p'(x_i) = -(16/3)πηa_i³ P_i.
+    const double ai = double(a[i]), toMoment = -16.0 / 3 * pi * viscosity * ai * ai * ai;
+    for (int j = 0; j < n_; ++j)
+      for (int q = 0; q < 11; ++q) {
+        const std::size_t column = std::size_t(b) * j + q;
+        for (int p = 0; p < 11; ++p)
           segmented[std::size_t(segmentIndex(n_, i, p)) * size + segmentIndex(n_, j, q)] =
-              real(interleaved[std::size_t(11 * i + p) * size + 11 * j + q]);
+              real(interleaved[(std::size_t(b) * i + p) * stride + column]);
+        pressure[std::size_t(i) * size + segmentIndex(n_, j, q)] =
+            real(toMoment * interleaved[(std::size_t(b) * i + pressureRow) * stride + column]);
+      }
+  }
   matrix_.copyFromHost(segmented);
+  pressureMatrix_.copyFromHost(pressure);
 }
 
 void DenseGrandMobility::applySegments(const real* in, real* out) {
   require(in != out, "DenseGrandMobility::applySegments: input and output must be distinct");
   parallelFor(11 * n_, DenseMatVec{matrix_.data(), in, out, 11 * n_}, particles_->system().stream());
+}
+
+void DenseGrandMobility::pressureMoments(const real* in, real* out) {
+  require(in != out, "DenseGrandMobility::pressureMoments: input and output must be distinct");
+  parallelFor(n_, DenseMatVec{pressureMatrix_.data(), in, out, 11 * n_}, particles_->system().stream());
 }
 
 }  // namespace stokesian

@@ -190,7 +190,7 @@ struct RightHandSide {
   }
 };
 
-struct ShiftedCopy {  // w = y - λ [z; 0] on 11N (z on the first 6N)
+struct ShiftedCopy {  // w = y - λ [z; 0] on 11N (z on the first 6N; λ of either sign)
   const real* y;
   const real* z;
   real lambda;
@@ -220,6 +220,12 @@ struct Outputs {  // velocities from x, stresslets S^ff + the near-field part
     for (int c = 0; c < 5; ++c)
       stresslet[5 * i + c] = real(double(y[6 * n + 5 * i + c]) + nearStresslet[5 * std::int64_t(i) + c]);
   }
+};
+
+struct AddNearFieldPressure {  // s = 4πa³p'^ff + S^P,nf
+  const double* nearPressure;
+  real* pressureMoment;
+  SK_HD void operator()(int i) const { pressureMoment[i] = real(double(pressureMoment[i]) + nearPressure[i]); }
 };
 
 struct FirstFailure {  // i where failed[i] != 0, else `none`
@@ -310,7 +316,8 @@ StokesianDynamicsSolver::Result StokesianDynamicsSolver::solve(GrandMobility& fa
                                                                const DeviceBuffer<Real3>& torque, const StrainRate& strainRate,
                                                                DeviceBuffer<Real3>& velocity,
                                                                DeviceBuffer<Real3>& angularVelocity,
-                                                               DeviceBuffer<real>& stresslet) {
+                                                               DeviceBuffer<real>& stresslet,
+                                                               DeviceBuffer<real>* pressureMoment) {
   ParticleData& p = *particles_;
   const int n = p.size();
   require(std::isfinite(viscosity) && viscosity > 0, "StokesianDynamicsSolver: viscosity must be positive, got ", viscosity);
@@ -318,6 +325,8 @@ StokesianDynamicsSolver::Result StokesianDynamicsSolver::solve(GrandMobility& fa
           " spheres, the particles ", n);
   require(force.size() == std::size_t(n) && torque.size() == std::size_t(n), "StokesianDynamicsSolver: ", force.size(),
           " forces and ", torque.size(), " torques for ", n, " particles");
+  require(!pressureMoment || farField.hasPressure(), "StokesianDynamicsSolver: pressure moments requested, but the far field ",
+          farField.name(), " has none (GrandMobility::hasPressure() is false; SpectralEwaldFTS needs Parameters::pressure)");
   const Stream& stream = p.system().stream();
   prepare(nearField, viscosity);
   Result result;
@@ -363,6 +372,16 @@ StokesianDynamicsSolver::Result StokesianDynamicsSolver::solve(GrandMobility& fa
   parallelFor(n,
               Outputs{work_.data(), y_.data(), se_.data(), velocity.data(), angularVelocity.data(), stresslet.data(), n},
               stream);
+  if (pressureMoment) {
+    // The ordering rule (see the header): from the solved far-field moments [F^ff; S^ff] =
+    // y + λ[x; 0] (y holds F̂ = F^ff - λx) and the solved x, after the solve, never inside it.
+    parallelFor(11 * n, ShiftedCopy{y_.data(), work_.data(), real(-lambda_), work2_.data(), n}, stream);
+    pressureMoment->resize(n);
+    farField.pressureMoments(work2_.data(), pressureMoment->data());
+    nearPressure_.resize(std::size_t(n));
+    nearField.applyPressure(uw_.data(), xE_.data(), nullptr, nearPressure_.data());
+    parallelFor(n, AddNearFieldPressure{nearPressure_.data(), pressureMoment->data()}, stream);
+  }
   return result;
 }
 

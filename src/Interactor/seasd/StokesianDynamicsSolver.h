@@ -30,6 +30,24 @@
 // preconditioner can do without), assembled per sphere by Eq. (58) and inverted exactly (ILU0 of
 // a block-diagonal matrix is its exact inverse): an 11x11 block per sphere, here a 6x6 block and
 // the scalar 20πηa³/3 on the stresslet, since the isolated 𝔐 does not couple them.
+// Pressure moments (optional output; SEASD Sec. 2.3, Eqs. (25)-(31), Sec. 4.1): the scalar s_i,
+// the trace of the first moment of the force density sphere i exerts ON the fluid (Eq. (25)'s
+// S_i^H; the same "on the fluid" sense as F and S: the full on-fluid first moment is S + (s/3)I, an
+// isolated sphere in an expansion E_c would have s = -(16/3)πηa³E_c), for rigid particles:
+//     s = 4πa³p'^ff + S^P,nf,   4πa³p'^ff = GrandMobility::pressureMoments [F^ff; T^ff; S^ff],
+//                               S^P,nf = NearFieldResistance::applyPressure(x, x_E, x_C = 0).
+// The ordering rule (Sec. 2.3, below Eq. (31)): incompressible moments cannot generate compressible
+// disturbances, so s is not an unknown of Eq. (57); the far-field part (Eqs. (28), (31)) is
+// evaluated from the SOLVED far-field moments (F^ff = F̂ + λx, S^ff), the near-field part (R^exact -
+// R^ff of the pair's pressure rows, whose far-field subtraction uses the same free-space p' of
+// the two-body F^ff, S^ff) from the solved x and x_E. For two spheres in free space this is the
+// exact two-sphere pressure moment (test). No imposed expansion: E_c = 0, so the isolated-sphere
+// term -(16/3)πηa³E_c vanishes (an E_c would also need the near-field force-expansion coupling and
+// the far-field source flows Q s in Eq. (57), neither of which is here). Cost: one far-field
+// pressure application (SpectralEwaldFTS: one applyWithPressure) and one near-field SpMV.
+// For the bulk stress, Eq. (64), and the osmotic pressure, Eq. (85), which are written with the
+// stresslet the fluid exerts on the particles, use -S and -s [derived: Batchelor's particle stress
+// of an isolated sphere in strain is +(20/3)πηa³E∞ = -S].
 // Failures (ConvergenceError naming the solve, iterations and residual) come from the GMRES
 // solvers; a singular diagonal block of R̃ or of the preconditioner is an InvalidArgument naming
 // the particle.
@@ -72,10 +90,13 @@ class StokesianDynamicsSolver {
   // velocity = U - U∞, angularVelocity = Ω - Ω∞, stresslet = S (5N, total) for the forces F^P and
   // torques T^P on the fluid (N each), the imposed E∞ (the same for every sphere), the far field
   // `farField` and near field `nearField` both configured for the particles' current positions,
-  // and the viscosity (> 0; λ's default uses it). Outputs are resized.
+  // and the viscosity (> 0; λ's default uses it). Outputs are resized. pressureMoment, when
+  // given, receives the total pressure moments s (N, see the top); the far field must then have
+  // the pressure capability (GrandMobility::hasPressure(), else InvalidArgument naming it).
   Result solve(GrandMobility& farField, const NearFieldResistance& nearField, double viscosity,
                const DeviceBuffer<Real3>& force, const DeviceBuffer<Real3>& torque, const StrainRate& strainRate,
-               DeviceBuffer<Real3>& velocity, DeviceBuffer<Real3>& angularVelocity, DeviceBuffer<real>& stresslet);
+               DeviceBuffer<Real3>& velocity, DeviceBuffer<Real3>& angularVelocity, DeviceBuffer<real>& stresslet,
+               DeviceBuffer<real>* pressureMoment = nullptr);
 
   const Parameters& parameters() const { return parameters_; }
 
@@ -91,6 +112,7 @@ class StokesianDynamicsSolver {
   DeviceBuffer<double> nearDiagonalInverse_;   // 36 N: (R̃_ii)⁻¹, row-major
   DeviceBuffer<double> outerBlockInverse_;     // 36 N + N: the 6x6 and stresslet parts of Eq. (59)
   DeviceBuffer<double> uw_, ft_, se_, xE_;     // NearFieldResistance's interleaved double vectors
+  DeviceBuffer<double> nearPressure_;          // S^P,nf (N; only when pressure moments are requested)
   DeviceBuffer<real> rhs_, y_, work_, work2_, g_;
   DeviceBuffer<int> failed_;                   // per sphere: which diagonal block was singular
 };

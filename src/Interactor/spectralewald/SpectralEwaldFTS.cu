@@ -547,7 +547,7 @@ struct SpMV {
 };
 
 // Pressure option: U_i += Σ up s_j, E_i += Σ ep s_j, P_i (+)= Σ pf·F_j + ps·S_j + pp s_j over the
-// same block row (the 17-entry pressure blocks, same columns).
+// same block row (the 17-entry pressure blocks, same columns); sp null: s = 0.
 struct SpMVPressure {
   const int* rowStart;
   const int* column;
@@ -565,7 +565,7 @@ struct SpMVPressure {
     for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
       const int j = column[k];
       const real* b = value + std::ptrdiff_t(k) * pressureBlockEntries;
-      const real s = sp[j], f[3] = {F[j].x, F[j].y, F[j].z};
+      const real s = sp ? sp[j] : real(0), f[3] = {F[j].x, F[j].y, F[j].z};
       for (int c = 0; c < 3; ++c) {
         u[c] += b[c] * s;
         pr += b[8 + c] * f[c];
@@ -579,6 +579,18 @@ struct SpMVPressure {
     U[i] += Real3{u[0], u[1], u[2]};
     for (int q = 0; q < 5; ++q) E[5 * i + q] += e[q];
     P[i] = add ? P[i] + pr : pr;
+  }
+};
+
+// The interaction pressure moment from the pressure row at zero pressure-moment input,
+// Eq. (28): 4πa_i³p'(x_i) = -(16/3)πηa_i³ P_i (P_i = -(3/4η)p'(x_i)), in place.
+struct PressureRowToMoment {
+  const real* radius;
+  double eta;
+  real* p;
+  SK_HD void operator()(int i) const {
+    const double a = radius[i];
+    p[i] = real(-16.0 / 3 * pi * eta * a * a * a * double(p[i]));
   }
 };
 
@@ -952,6 +964,26 @@ void SpectralEwaldFTS::applySegments(const real* in, real* out) {
   auto* W = reinterpret_cast<Real3*>(out + g.torque());
   waveSpace(F, T, in + g.stresslet(), U, W, out + g.stresslet(), false);
   realSpace(F, T, in + g.stresslet(), U, W, out + g.stresslet(), true);
+}
+
+void SpectralEwaldFTS::pressureMoments(const real* in, real* out) {
+  require(configured_, "SpectralEwaldFTS::pressureMoments before setConfiguration");
+  require(parameters_.pressure,
+          "SpectralEwaldFTS::pressureMoments: the pressure moment is off (set SpectralEwaldFTS::Parameters::pressure)");
+  require(in != out, "SpectralEwaldFTS::pressureMoments: input and output must be distinct");
+  ParticleData& p = *particles_;
+  const int n = p.size();
+  const GrandMobilitySegments g{n};
+  discardedRows_.resize(std::size_t(g.size()));
+  const auto* F = reinterpret_cast<const Real3*>(in + g.force());
+  const auto* T = reinterpret_cast<const Real3*>(in + g.torque());
+  auto* U = reinterpret_cast<Real3*>(discardedRows_.data() + g.force());
+  auto* W = reinterpret_cast<Real3*>(discardedRows_.data() + g.torque());
+  real* E = discardedRows_.data() + g.stresslet();
+  // No pressure-moment input: the ordering rule (GrandMobility.h) makes these outputs only.
+  waveSpace(F, T, in + g.stresslet(), U, W, E, false, nullptr, out);
+  realSpace(F, T, in + g.stresslet(), U, W, E, true, nullptr, out);
+  parallelFor(n, PressureRowToMoment{p.radii().data(), viscosity_, out}, p.system().stream());
 }
 
 void SpectralEwaldFTS::applyRealSpace(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,

@@ -125,6 +125,11 @@
 //    one more inverse FFT (p), gathered as P_i = Σ_g p h/M³ (no receiver Faxén term in Eq. (28)).
 //    FFTs: 4 forward + 7 inverse (hybrid; 4 + 4 real-space approach). The paper counts 4 + 8; its
 //    split of the 8 is [gap]; here Q's velocity shares the G and G″ transforms.
+//  * GrandMobility::pressureMoments (for the SD solver, seasd/StokesianDynamicsSolver.h): the
+//    interaction pressure moments 4πa_i³p'(x_i) = -(16/3)πηa_i³ P_i of Eq. (28), P the pressure row
+//    of [F; T; S] with zero pressure-moment input (the ordering rule); it costs one full
+//    applyWithPressure (the U, W, E rows computed and discarded). hasPressure() is
+//    Parameters::pressure; without it pressureMoments throws InvalidArgument.
 //  * parameters are chosen by the FTS rules (the paper: "the same qualitative error behaviours are
 //    found in the pressure moment computations"); test_spectral_ewald_fts measures e∞,r of P.
 #include <cstdint>
@@ -189,7 +194,7 @@ class SpectralEwaldFTS : public GrandMobility {
   // Chooses (first call, or when the box lengths, shearing, N or the largest radius change) the
   // parameters, builds the neighbour list, FFT plans and the real-space matrix. The box must be
   // periodic along x, y, z; viscosity > 0; radii > 0; no two spheres may overlap.
-  void setConfiguration(ParticleData& particles, const Box& box, double viscosity);
+  void setConfiguration(ParticleData& particles, const Box& box, double viscosity) override;
 
   // U, W, E = rows of 𝔐 [F; T; S] (see the top). F, T: N Real3; S: 5N reals (5-vectors); the
   // outputs are resized. Inputs and outputs must be distinct buffers.
@@ -204,6 +209,10 @@ class SpectralEwaldFTS : public GrandMobility {
   // (Interactor/GrandMobility.h), for the SD solver; after setConfiguration.
   int numberOfSpheres() const override;
   void applySegments(const real* in, real* out) override;
+  std::string name() const override { return "SpectralEwaldFTS"; }
+  bool hasPressure() const override { return parameters_.pressure; }
+  // 4πa_i³p'(x_i) (N reals) from in = [F | T | S] (GrandMobility.h); needs Parameters::pressure.
+  void pressureMoments(const real* in, real* out) override;
 
   // The pressure option (Parameters::pressure; see the top): also the pressure moments Sp (N reals)
   // in, the pressure row P (N reals, -E∞) out; U, W, E as apply() plus the Q field of Sp.
@@ -262,6 +271,7 @@ class SpectralEwaldFTS : public GrandMobility {
   DeviceBuffer<int> rowCount_, rowStart_, column_, overlap_;
   DeviceBuffer<real> blocks_;
   DeviceBuffer<real> pressureBlocks_;  // pressure option: 17 per block, same pattern as blocks_
+  DeviceBuffer<real> discardedRows_;   // pressureMoments: the U, W, E rows it does not return (11N)
 };
 
 }  // namespace stokesian
