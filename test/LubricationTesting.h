@@ -26,6 +26,12 @@ bool choleskySucceeds(std::array<std::array<double, N>, N> A) {
   return true;
 }
 
+// The default tables, built once per test program.
+inline const lubrication::ResistanceTables& defaultTables() {
+  static const lubrication::ResistanceTables t{};
+  return t;
+}
+
 using lubrication::PairScalarsFT;
 using lubrication::ResistanceTableView;
 using lubrication::Vec3d;

@@ -34,10 +34,7 @@ using namespace stokesian::lubrication;
 
 namespace {
 
-const ResistanceTables& tables() {
-  static const ResistanceTables t{};
-  return t;
-}
+const ResistanceTables& tables() { return stokesian::testing::defaultTables(); }
 
 using Mat22 = std::array<std::array<double, 22>, 22>;
 using Block = double[11][11];

@@ -23,6 +23,8 @@ enum class RandomPurpose : std::uint32_t {
   MobilityNoise = 3,        // the W of Mobility::sampleSqrtMobility
   PSEWaveNoise = 4,         // PSEMobility's wave-space white noise, keyed by Fourier mode
   MobilityDivergence = 5,   // the random displacement of random finite differences (∇·M)
+  NearFieldBrownian = 6,    // SEASD's pairwise F^{B,nf}, keyed by pair (NearFieldBrownianForce)
+  FarFieldBrownian = 7,     // SEASD's Ψ of Eq. (73), keyed by particle id (FarFieldBrownianForce)
   FirstUserPurpose = 1024,
 };
 

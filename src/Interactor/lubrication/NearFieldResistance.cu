@@ -13,29 +13,8 @@ namespace stokesian {
 
 namespace detail {
 
-// The particles and their list. pair(): whether j is a stored neighbour of i (0 < r,
-// s <= cutoff, minimum image), with s and d = (x_j - x_i)/r; the count and the fill pass both
-// call it, so they agree.
-struct NearFieldGeometry {
-  Box box;
-  NeighbourListView list;
-  const Real3* position;
-  const real* radius;
-  double cutoff;
-
-  SK_HD bool pair(int i, int j, double& s, lubrication::Vec3d& d) const {
-    const Real3 rij = box.minimumImage(position[i] - position[j]);  // x_i - x_j
-    const double r = sqrt(double(rij.x) * rij.x + double(rij.y) * rij.y + double(rij.z) * rij.z);
-    if (!(r > 0)) return false;
-    s = 2 * r / (double(radius[i]) + double(radius[j]));
-    if (s > cutoff) return false;
-    d = {-rij.x / r, -rij.y / r, -rij.z / r};
-    return true;
-  }
-};
-
 struct NearFieldCountRows {
-  NearFieldGeometry g;
+  lubrication::NearFieldGeometry g;
   int* count;  // n + 1 entries; the last set to 0 for the scan
 
   SK_HD void operator()(int i) const {
@@ -57,7 +36,7 @@ struct NearFieldFillRows {
   lubrication::ResistanceTableView table;
   bool subtractFarField;
   double viscosity;
-  NearFieldGeometry g;
+  lubrication::NearFieldGeometry g;
   const int* rowStart;
   int* column;
   double* fu;
@@ -205,8 +184,9 @@ void NearFieldResistance::assemble(const Box& box, double viscosity) {
     radiiChecked_ = true;
   }
   list_.update(box);
-  const detail::NearFieldGeometry geometry{box, list_.view(), p.positions().data(), p.radii().data(),
-                                           tables_.parameters().cutoff};
+  box_ = box;
+  viscosity_ = viscosity;
+  const lubrication::NearFieldGeometry geometry = this->geometry();
   rowCount_.resize(std::size_t(n) + 1);
   rowStart_.resize(std::size_t(n) + 1);
   parallelFor(n, detail::NearFieldCountRows{geometry, rowCount_.data()}, stream);
@@ -232,6 +212,17 @@ void NearFieldResistance::assemble(const Box& box, double viscosity) {
                                         rowStart_.data(), column_.data(), fu_.data(), fe_.data(), su_.data(),
                                         se_.data(), pu_.data(), pe_.data(), pc_.data()},
               stream);
+  assembled_ = true;
+  assembledStorageVersion_ = p.storageVersion();
+}
+
+bool NearFieldResistance::isAssembled() const {
+  return assembled_ && assembledStorageVersion_ == particles_->storageVersion();
+}
+
+lubrication::NearFieldGeometry NearFieldResistance::geometry() const {
+  const ParticleData& p = *particles_;
+  return {box_, list_.view(), p.positions().data(), p.radii().data(), tables_.parameters().cutoff};
 }
 
 lubrication::NearFieldMatrixView NearFieldResistance::view() const {

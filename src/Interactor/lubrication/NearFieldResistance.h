@@ -382,6 +382,28 @@ struct NearFieldMatrixHost {
   std::vector<double> fu, fe, su, se, pu, pe, pc;
 };
 
+// The pair geometry of an assembly: the particles (storage order), their list and the box.
+// pair(): whether j is a stored neighbour of i (0 < r, s <= cutoff, minimum image), with s and
+// d = (x_j - x_i)/r; the count and fill passes of the assembly and the pairwise consumers of R^nf
+// (NearFieldBrownianForce) all call it, so they agree.
+struct NearFieldGeometry {
+  Box box;
+  NeighbourListView list;
+  const Real3* position;
+  const real* radius;
+  double cutoff;
+
+  SK_HD bool pair(int i, int j, double& s, Vec3d& d) const {
+    const Real3 rij = box.minimumImage(position[i] - position[j]);  // x_i - x_j
+    const double r = sqrt(double(rij.x) * rij.x + double(rij.y) * rij.y + double(rij.z) * rij.z);
+    if (!(r > 0)) return false;
+    s = 2 * r / (double(radius[i]) + double(radius[j]));
+    if (s > cutoff) return false;
+    d = {-rij.x / r, -rij.y / r, -rij.z / r};
+    return true;
+  }
+};
+
 }  // namespace stokesian::lubrication
 
 namespace stokesian {
@@ -412,6 +434,14 @@ class NearFieldResistance {
   std::int64_t numberOfBlocks() const { return blocks_; }
   const lubrication::ResistanceTables& tables() const { return tables_; }
   NeighbourList& neighbourList() { return list_; }
+  // For pairwise consumers that recompute a pair's blocks as the last assemble() did
+  // (NearFieldBrownianForce): the particles, whether assemble() has run for their current storage
+  // order (the positions are the caller's business), and that assembly's geometry and viscosity.
+  const ParticleData& particles() const { return *particles_; }
+  bool isAssembled() const;
+  lubrication::NearFieldGeometry geometry() const;
+  double viscosity() const { return viscosity_; }
+  bool subtractsFarField() const { return parameters_.subtractFarField; }
 
  private:
   ParticleData* particles_;
@@ -420,6 +450,10 @@ class NearFieldResistance {
   NeighbourList list_;
   bool radiiChecked_ = false;
   std::int64_t blocks_ = 0;
+  bool assembled_ = false;
+  std::uint64_t assembledStorageVersion_ = 0;
+  Box box_ = Box::open();
+  double viscosity_ = 0;
   DeviceBuffer<int> rowCount_, rowStart_, column_;
   DeviceBuffer<double> fu_, fe_, su_, se_, pu_, pe_, pc_;
 };
