@@ -11,6 +11,8 @@
 // λ = a₂/a₁ = 2, y₂ = 0.5 (fitted for φ up to 0.62). Other systems supply their own fits (the paper:
 // monodisperse values as in Banchio & Brady [39], external data) as MeanFieldDiffusivities values.
 #include <array>
+#include <cmath>
+#include <vector>
 
 #include "utils/Error.h"
 
@@ -37,6 +39,33 @@ inline std::array<MeanFieldDiffusivities, 2> bidisperseTable1() {
   constexpr double fitted = 0.62;
   return {MeanFieldDiffusivities{{-1.27, 0.536, -0.018, fitted}, {-0.207, -0.131, -0.091, fitted}},
           MeanFieldDiffusivities{{-1.70, 1.005, -0.12, fitted}, {-0.538, -0.312, 0.19, fitted}}};
+}
+
+// One species of SEASD-nf: the spheres of one radius and their fits. Species are told apart by
+// radius, as in the paper (its species are its sizes, λ = a₂/a₁; Table 1 per size).
+struct MeanFieldSpecies {
+  double radius = 0;
+  MeanFieldDiffusivities diffusivities;
+};
+
+// Table 1's species for small radius a₁: {a₁, species 1} and {2a₁, species 2}.
+inline std::vector<MeanFieldSpecies> bidisperseTable1Species(double smallRadius) {
+  require(smallRadius > 0, "SEASD-nf: small radius ", smallRadius, " must be positive");
+  const auto fits = bidisperseTable1();
+  return {MeanFieldSpecies{smallRadius, fits[0]}, MeanFieldSpecies{2 * smallRadius, fits[1]}};
+}
+
+// The species whose radius equals a to a relative 1e-5 (radii stored in single precision must
+// match); InvalidArgument naming a if there is none or more than one.
+inline const MeanFieldSpecies& speciesOfRadius(const std::vector<MeanFieldSpecies>& species, double a) {
+  constexpr double relativeMatch = 1e-5;
+  const MeanFieldSpecies* found = nullptr;
+  int matches = 0;
+  for (const MeanFieldSpecies& s : species)
+    if (std::abs(s.radius - a) <= relativeMatch * std::abs(s.radius)) found = &s, ++matches;
+  require(matches == 1, "SEASD-nf: radius ", a, " matches ", matches, " of the ", species.size(),
+          " species radii (exactly one needed)");
+  return *found;
 }
 
 // The diagonal mean-field self mobility of a sphere of radius a (viscosity η) of a species with
