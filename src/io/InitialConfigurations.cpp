@@ -69,4 +69,198 @@ std::vector<Real3> squareLayer(const Box& box, int n, real zLow, real zHigh, rea
   return r;
 }
 
+namespace {
+
+// Positions in double while packing: float rounding (≈ 1e-7 of the box) must not decide overlaps.
+struct Point {
+  double x[3];
+};
+
+// Periodic cells of edge >= `reach` over the primary cell [-L/2, L/2)³ (one cell along an axis
+// shorter than three reaches: then that axis is searched whole, the minimum image doing the rest).
+class HardSphereCells {
+ public:
+  HardSphereCells(const double L[3], double reach) {
+    for (int d = 0; d < 3; ++d) {
+      length_[d] = L[d];
+      count_[d] = int(std::floor(length_[d] / reach));
+      if (count_[d] < 3) count_[d] = 1;
+    }
+    cells_.assign(std::size_t(count_[0]) * count_[1] * count_[2], {});
+  }
+  int cellOf(const Point& r) const {
+    int c[3];
+    for (int d = 0; d < 3; ++d) {
+      c[d] = int(std::floor((r.x[d] / length_[d] + 0.5) * count_[d]));
+      c[d] = std::min(std::max(c[d], 0), count_[d] - 1);
+    }
+    return (c[2] * count_[1] + c[1]) * count_[0] + c[0];
+  }
+  void insert(int i, const Point& r) { cells_[cellOf(r)].push_back(i); }
+  void remove(int i, const Point& r) {
+    std::vector<int>& c = cells_[cellOf(r)];
+    c.erase(std::find(c.begin(), c.end(), i));
+  }
+  void rebuild(const std::vector<Point>& r) {
+    for (auto& c : cells_) c.clear();
+    for (int i = 0; i < int(r.size()); ++i) insert(i, r[i]);
+  }
+  // Calls f(j) for every sphere in the cells around position r (each once).
+  template <class F>
+  void forNeighbours(const Point& r, F&& f) const {
+    const int c = cellOf(r);
+    const int c0[3] = {c % count_[0], (c / count_[0]) % count_[1], c / (count_[0] * count_[1])};
+    const int lo[3] = {count_[0] == 1 ? 0 : -1, count_[1] == 1 ? 0 : -1, count_[2] == 1 ? 0 : -1};
+    for (int dz = lo[2]; dz <= -lo[2]; ++dz)
+      for (int dy = lo[1]; dy <= -lo[1]; ++dy)
+        for (int dx = lo[0]; dx <= -lo[0]; ++dx) {
+          const int x = (c0[0] + dx + count_[0]) % count_[0], y = (c0[1] + dy + count_[1]) % count_[1],
+                    z = (c0[2] + dz + count_[2]) % count_[2];
+          for (int j : cells_[(z * count_[1] + y) * count_[0] + x]) f(j);
+        }
+  }
+  // Minimum-image displacement a - b, and a wrapped into the primary cell.
+  Point difference(const Point& a, const Point& b) const {
+    Point d;
+    for (int k = 0; k < 3; ++k) d.x[k] = a.x[k] - b.x[k] - length_[k] * std::rint((a.x[k] - b.x[k]) / length_[k]);
+    return d;
+  }
+  Point wrapped(Point a) const {
+    for (int k = 0; k < 3; ++k) a.x[k] -= length_[k] * std::floor(a.x[k] / length_[k] + 0.5);
+    return a;
+  }
+
+ private:
+  double length_[3];
+  int count_[3];
+  std::vector<std::vector<int>> cells_;
+};
+
+double norm(const Point& d) { return std::sqrt(d.x[0] * d.x[0] + d.x[1] * d.x[1] + d.x[2] * d.x[2]); }
+
+}  // namespace
+
+BidisperseSuspension bidisperseSuspension(int n, double phi, double sizeRatio, double largeVolumeFraction,
+                                          real smallRadius) {
+  require(n > 0, "bidisperseSuspension: number of spheres ", n, " (must be positive)");
+  require(phi > 0 && phi < 0.74, "bidisperseSuspension: volume fraction ", phi, " (must be in (0, 0.74))");
+  require(sizeRatio >= 1 && std::isfinite(sizeRatio), "bidisperseSuspension: size ratio ", sizeRatio,
+          " (large/small, must be >= 1)");
+  require(largeVolumeFraction >= 0 && largeVolumeFraction < 1, "bidisperseSuspension: large-sphere volume fraction ",
+          largeVolumeFraction, " (y2, must be in [0, 1))");
+  require(smallRadius > 0, "bidisperseSuspension: small radius ", smallRadius, " (must be positive)");
+  const double l3 = sizeRatio * sizeRatio * sizeRatio;
+  const double x2 = (largeVolumeFraction / l3) / ((1 - largeVolumeFraction) + largeVolumeFraction / l3);
+  BidisperseSuspension s;
+  s.large = sizeRatio == 1 ? 0 : int(std::lround(n * x2));
+  double volume = 0;
+  for (int i = 0; i < n; ++i) {
+    const bool large = i < s.large;
+    s.radii.push_back(large ? real(sizeRatio * smallRadius) : smallRadius);
+    s.types.push_back(large ? 1 : 0);
+    volume += 4.0 / 3 * M_PI * std::pow(double(s.radii.back()), 3);
+  }
+  s.boxLength = real(std::cbrt(volume / phi));
+  return s;
+}
+
+std::vector<Real3> randomHardSpheres(const Box& box, const std::vector<real>& radii, std::uint64_t seed,
+                                     int monteCarloSweeps, double contactFactor) {
+  const int n = int(radii.size());
+  require(n > 0, "randomHardSpheres: no radii given");
+  require(box.isPeriodic(0) && box.isPeriodic(1) && box.isPeriodic(2) && box.strain() == 0,
+          "randomHardSpheres: needs an unstrained box periodic along x, y and z, got ", box.describe());
+  require(monteCarloSweeps >= 0, "randomHardSpheres: monteCarloSweeps = ", monteCarloSweeps, " (must be >= 0)");
+  require(contactFactor >= 1 && std::isfinite(contactFactor), "randomHardSpheres: contactFactor = ", contactFactor,
+          " (must be >= 1)");
+  double aMax = 0, volume = 0;
+  for (real a : radii) {
+    require(a > 0 && std::isfinite(a), "randomHardSpheres: radius ", a, " (must be positive)");
+    aMax = std::max(aMax, double(a) * contactFactor);
+    volume += 4.0 / 3 * M_PI * std::pow(double(a) * contactFactor, 3);
+  }
+  const Real3 L = box.lengths();
+  const double phi = volume / (double(L.x) * L.y * L.z);
+  require(phi <= 0.62, "randomHardSpheres: volume fraction ", phi,
+          " of the excluded-volume spheres is above 0.62 (near random close packing)");
+  require(2 * aMax < 0.5 * std::min({double(L.x), double(L.y), double(L.z)}),
+          "randomHardSpheres: the largest sphere (diameter ", 2 * aMax, ") does not fit half the box ", box.describe());
+
+  // Contacts are kept a relative 1e-6 apart, so that rounding the result to float cannot overlap.
+  const double separation = contactFactor * (1 + 1e-6);
+  const double length[3] = {L.x, L.y, L.z};
+  HardSphereCells cells(length, 2 * aMax * (1 + 1e-6));
+  std::mt19937_64 gen(seed);
+  std::uniform_real_distribution<double> unit(-0.5, 0.5);
+  std::vector<Point> r(n);
+  for (Point& x : r)
+    for (int k = 0; k < 3; ++k) x.x[k] = unit(gen) * length[k];
+
+  // Growth: scale s from a dilute start (volume fraction ≤ 0.1) to 1, relaxing overlaps each time.
+  double scale = std::min(1.0, std::cbrt(0.1 / phi));
+  const int growthSteps = 40;
+  const double growth = std::pow(1 / scale, 1.0 / growthSteps);
+  std::vector<Point> push(n);
+  for (;;) {
+    for (int iteration = 0;; ++iteration) {
+      cells.rebuild(r);
+      std::fill(push.begin(), push.end(), Point{{0, 0, 0}});
+      double worst = 0;
+      for (int i = 0; i < n; ++i)
+        cells.forNeighbours(r[i], [&](int j) {
+          if (j <= i) return;
+          const Point d = cells.difference(r[i], r[j]);
+          const double dist = norm(d);
+          const double contact = scale * separation * (double(radii[i]) + radii[j]);
+          if (dist >= contact) return;
+          worst = std::max(worst, (contact - dist) / contact);
+          // Each sphere moves half the overlap (1% more, so that pairs do not stop at contact).
+          const double half = 0.505 * (contact - dist);
+          for (int k = 0; k < 3; ++k) {
+            const double u = dist > 0 ? d.x[k] / dist : (k == 0 ? 1.0 : 0.0);
+            push[i].x[k] += half * u;
+            push[j].x[k] -= half * u;
+          }
+        });
+      if (worst < 1e-9) break;  // far inside the 1e-6 margin kept above contact
+      require(iteration < 5000, "randomHardSpheres: overlap relaxation stalled at volume fraction ",
+              phi * scale * scale * scale, " (largest relative overlap ", worst, ")");
+      for (int i = 0; i < n; ++i) {
+        for (int k = 0; k < 3; ++k) r[i].x[k] += push[i].x[k];
+        r[i] = cells.wrapped(r[i]);
+      }
+    }
+    if (scale == 1) break;
+    scale = std::min(1.0, scale * growth);
+  }
+
+  // Hard-sphere Monte Carlo at full size.
+  cells.rebuild(r);
+  double stepSize = 0.1 * aMax / contactFactor;
+  for (int sweep = 0; sweep < monteCarloSweeps; ++sweep) {
+    int accepted = 0;
+    for (int trial = 0; trial < n; ++trial) {
+      const int i = int(gen() % std::uint64_t(n));
+      Point moved = r[i];
+      for (int k = 0; k < 3; ++k) moved.x[k] += 2 * stepSize * unit(gen);
+      moved = cells.wrapped(moved);
+      bool overlap = false;
+      cells.forNeighbours(moved, [&](int j) {
+        if (j == i || overlap) return;
+        overlap = norm(cells.difference(moved, r[j])) < separation * (double(radii[i]) + radii[j]);
+      });
+      if (overlap) continue;
+      cells.remove(i, r[i]);
+      r[i] = moved;
+      cells.insert(i, r[i]);
+      ++accepted;
+    }
+    // Keep the acceptance near 40%.
+    stepSize = std::min(stepSize * (accepted > 0.4 * n ? 1.1 : 0.9), 0.5 * aMax);
+  }
+  std::vector<Real3> out(n);
+  for (int i = 0; i < n; ++i) out[i] = {real(r[i].x[0]), real(r[i].x[1]), real(r[i].x[2])};
+  return out;
+}
+
 }  // namespace stokesian

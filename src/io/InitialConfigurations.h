@@ -22,6 +22,35 @@ std::vector<Real3> cubicLattice(const Box& box, int n, real jitter = 0, std::uin
 // InvalidArgument if the box is not periodic in x and y or zLow > zHigh.
 std::vector<Real3> squareLayer(const Box& box, int n, real zLow, real zHigh, real jitter = 0, std::uint64_t seed = 1);
 
+// A bidisperse suspension in a cubic periodic box (SEASD Sec. 2.1, Eq. (1) with erratum E1):
+// small spheres of radius a₁ = smallRadius (type 0) and large ones of radius λ a₁ (type 1),
+// the large ones holding the fraction y₂ of the solid volume fraction φ. The number of large
+// spheres is the nearest integer to N x₂, x₂ = (y₂/λ³) / ((1 - y₂) + y₂/λ³) the number fraction
+// (λ = 2, y₂ = 0.5: x₂ = 1/9); the box edge gives exactly φ for the integer split. λ = 1 or
+// y₂ = 0 is monodisperse. The large spheres come first in id order.
+struct BidisperseSuspension {
+  std::vector<real> radii;
+  std::vector<int> types;
+  int large = 0;         // number of large spheres
+  real boxLength = 0;
+};
+BidisperseSuspension bidisperseSuspension(int n, double phi, double sizeRatio, double largeVolumeFraction,
+                                          real smallRadius = 1);
+
+// Random non-overlapping spheres of the given radii (any polydispersity) filling a box periodic
+// along x, y and z (strain 0): an equilibrium-like hard-sphere configuration for SEASD runs and
+// static averages (SEASD Sec. 6: packed, then equilibrated). Placed at random with all radii
+// scaled down, then grown in steps back to full size, each step followed by overlap relaxation
+// (every overlapping pair pushed apart along its line of centres until none is left); then
+// `monteCarloSweeps` sweeps of hard-sphere Monte Carlo displacements (acceptance kept near 40%)
+// decorrelate the structure from the growth. Spheres of radius a_i are kept at centre distances
+// >= contactFactor (a_i + a_j) (contactFactor >= 1, e.g. 1/(1 - δ) for the excluded-volume radii
+// of SEASD Eq. (89)). Host code with a cell list: O(N) per sweep. Throws InvalidArgument when the
+// volume fraction (of the contactFactor-scaled spheres) exceeds 0.62, near random close packing,
+// where this growth no longer converges, or when the relaxation stalls (naming the largest overlap).
+std::vector<Real3> randomHardSpheres(const Box& box, const std::vector<real>& radii, std::uint64_t seed,
+                                     int monteCarloSweeps = 20, double contactFactor = 1);
+
 // Lattice spacing cubicLattice() would use, so callers can check it exceeds a contact distance.
 real cubicLatticeSpacing(const Box& box, int n);
 
