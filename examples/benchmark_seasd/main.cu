@@ -1,0 +1,86 @@
+// Benchmark of SEASD and SEASD-nf time steps (issue: "wall time of 100 steps at Pe = 1, φ = 0.45,
+// λ = 2, y₂ = 0.5 for N = 100 … 10⁵, with iteration counts"; Wang & Brady 2016 Sec. 5.3, Fig. 7).
+//   benchmark_seasd [--min-n 100] [--max-n 100000] [--steps 100] [--model both|full|nf]
+//                   [--tolerance 1e-3] [--max-seconds 120] [--seed K]
+// N runs over 100, 300, 1000, 3000, … within [--min-n, --max-n], both models at each size; a model
+// drops out once one of its runs takes longer than --max-seconds (larger sizes would take longer).
+// Set-up as in examples/seasd_shear (units a₁ = kT = 1, η = 1/6π; δ = 5e-4 hard cores, steep repulsion),
+// Δt = 1e-3, time per step measured after one warm-up step. One JSON line per (N, model).
+#include <stokesian.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+
+using namespace stokesian;
+
+int main(int argc, char** argv) {
+  System system(argc, argv);
+  system.requireOnlyOptions({"--min-n", "--max-n", "--steps", "--model", "--tolerance", "--max-seconds"});
+  const long minN = system.option("--min-n", 100L), maxN = system.option("--max-n", 100000L);
+  const int steps = system.option("--steps", 100);
+  const std::string which = system.option("--model", "both", {"both", "full", "nf"});
+  const double tolerance = system.option("--tolerance", 1e-3);
+  const double maxSeconds = system.option("--max-seconds", 120.0);
+  require(minN > 0 && maxN >= minN, "benchmark_seasd: need 0 < --min-n <= --max-n, got ", minN, ", ", maxN);
+  require(steps > 0, "benchmark_seasd: --steps must be positive, got ", steps);
+  const double phi = 0.45, lambda = 2, y2 = 0.5, peclet = 1, delta = 5e-4;
+  const real kT = 1, eta = real(1 / (6 * M_PI)), dt = real(1e-3);
+
+  std::vector<std::string> models;
+  if (which != "nf") models.push_back("full");
+  if (which != "full") models.push_back("nf");
+  std::vector<bool> stopped(models.size(), false);
+  for (long n : {100L, 300L, 1000L, 3000L, 10000L, 30000L, 100000L, 300000L, 1000000L}) {
+    if (n < minN || n > maxN) continue;
+    for (std::size_t m = 0; m < models.size(); ++m) {
+      if (stopped[m]) continue;
+      const std::string& model = models[m];
+      const BidisperseSuspension suspension = bidisperseSuspension(int(n), phi, lambda, y2);
+      const double hardCore = 1 / (1 - delta);
+      ParticleData particles(system, int(n));
+      particles.setRadii(suspension.radii);
+      particles.setTypes(suspension.types);
+      particles.setPositions(randomHardSpheres(Box::periodic(suspension.boxLength), suspension.radii, system.seed(),
+                                               /*monteCarloSweeps=*/5, hardCore));
+      SpectralEwaldFTS::Parameters far;
+      far.tolerance = tolerance;
+      StokesianDynamics::Parameters p;
+      p.box = Box::periodic(suspension.boxLength).sheared(0);
+      p.timeStep = dt, p.temperature = kT, p.viscosity = eta, p.shearRate = real(peclet);
+      p.brownian = model == "nf" ? StokesianDynamics::BrownianModel::meanField : StokesianDynamics::BrownianModel::full;
+      p.solver.tolerance = tolerance;
+      auto farField = std::make_shared<SpectralEwaldFTS>(far);
+      StokesianDynamics sd(particles, farField, p);
+      SteepRepulsion::Parameters repulsion;
+      repulsion.epsilon = kT;
+      repulsion.sigmaPerContact = real(hardCore);
+      sd.add(PairForces<SteepRepulsion>(particles, SteepRepulsion(repulsion)));
+      sd.forwardTime();  // warm-up: plans, lists, Krylov bases
+      long outer = 0, inner = 0, noise = 0;
+      Timer timer(system.stream());
+      for (int s = 0; s < steps; ++s) {
+        sd.forwardTime();
+        const StokesianDynamics::StepReport& r = sd.lastStep();
+        outer += r.deterministic.outerIterations + r.brownianStart.outerIterations + r.brownianMidpoint.outerIterations;
+        inner += r.deterministic.innerIterations + r.brownianStart.innerIterations + r.brownianMidpoint.innerIterations;
+        noise += r.farFieldNoise.matvecs;
+      }
+      const double seconds = timer.seconds();
+      const SpectralEwaldFTS::Chosen& c = farField->chosen();
+      std::printf("{\"what\": \"seasd_step\", \"model\": \"%s\", \"N\": %d, \"phi\": %g, \"lambda\": %g, \"y2\": %g, "
+                  "\"Pe\": %g, \"tolerance\": %g, \"steps\": %d, \"time_per_step_s\": %.6g, \"time_per_step_per_particle_s\": "
+                  "%.4g, \"outer_iterations_per_step\": %.4g, \"inner_iterations_per_step\": %.4g, "
+                  "\"far_field_noise_matvecs_per_step\": %.4g, \"grid\": %d, \"support\": %d, \"xi\": %.5g, \"r_cut\": %.5g, "
+                  "\"device\": \"%s\"}\n",
+                  model.c_str(), int(n), phi, lambda, y2, peclet, tolerance, steps, seconds / steps, seconds / steps / n,
+                  double(outer) / steps, double(inner) / steps, double(noise) / steps, c.grid, c.support, c.xi, c.rCut,
+                  system.deviceName().c_str());
+      std::fflush(stdout);
+      stopped[m] = seconds > maxSeconds;
+    }
+  }
+}

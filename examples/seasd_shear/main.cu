@@ -1,0 +1,140 @@
+// SEASD under steady shear: a bidisperse Brownian suspension in a Lees–Edwards box (Wang & Brady,
+// J. Comput. Phys. 2016, Sec. 6.3; defaults: φ = 0.45, λ = 2, y₂ = 0.5, N = 200, δ = 5e-4).
+//   seasd_shear [--particles 200] [--phi 0.45] [--size-ratio 2] [--large-fraction 0.5]
+//               [--peclet 1] [--steps 1000] [--dt 1e-3] [--delta 5e-4] [--model full|nf]
+//               [--tolerance 1e-3] [--output-every 10] [--seed K]
+// Units: small radius a₁ = 1, kT = 1, η = 1/(6π), so that d₀ = kT/(6πηa₁) = 1, the diffusive time
+// a₁²/d₀ = 1 and Pe = 6πηa₁³γ̇/kT = γ̇ (Eq. (77)). Time is in diffusive units for Pe ≤ 1 and in
+// 1/γ̇ above (the paper's scaling): --dt is in those units.
+// Excluded volume (Eq. (89)): the spheres' hard cores have radius b = a/(1 − δ), kept apart by a
+// steep repulsion (Potentials.h SteepRepulsion at contact of the b's, ε = kT max(1, Pe) so that the
+// contact force ≈ 67 ε/a₁ exceeds the shear force Pe kT/a₁).
+// Writes seasd_shear_stress.dat (per sample: time, the instantaneous observables of
+// SuspensionStress.h and their running means with block-average error bars), seasd_shear_msd.dat
+// (the mean-square displacements along y (gradient) and z (vorticity) per species, whose slopes
+// give the long-time self-diffusivities of Eq. (95), d∞ = ½ d⟨Δy²⟩/dt) and seasd_shear.xyz; prints
+// one JSON line with the means and error bars at the end.
+#include <stokesian.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+
+using namespace stokesian;
+
+int main(int argc, char** argv) {
+  System system(argc, argv);
+  system.requireOnlyOptions({"--particles", "--phi", "--size-ratio", "--large-fraction", "--peclet", "--steps", "--dt",
+                             "--delta", "--model", "--tolerance", "--output-every"});
+  const int n = system.option("--particles", 200);
+  const double phi = system.option("--phi", 0.45);
+  const double lambda = system.option("--size-ratio", 2.0);
+  const double y2 = system.option("--large-fraction", 0.5);
+  const double peclet = system.option("--peclet", 1.0);
+  const long steps = system.option("--steps", 1000L);
+  const double scaledStep = system.option("--dt", 1e-3);
+  const double delta = system.option("--delta", 5e-4);
+  const std::string model = system.option("--model", "full", {"full", "nf"});
+  const double tolerance = system.option("--tolerance", 1e-3);
+  const long every = system.option("--output-every", 10L);
+  require(peclet >= 0 && std::isfinite(peclet), "seasd_shear: --peclet must be >= 0, got ", peclet);
+  require(scaledStep > 0, "seasd_shear: --dt must be positive, got ", scaledStep);
+  require(delta >= 0 && delta < 0.1, "seasd_shear: --delta must be in [0, 0.1), got ", delta);
+  require(steps >= 0 && every > 0, "seasd_shear: --steps must be >= 0 and --output-every > 0");
+
+  const real kT = 1, eta = real(1 / (6 * M_PI));
+  const real shearRate = real(peclet);  // Pe = 6πηa₁³γ̇/kT with these units
+  const real dt = real(peclet > 1 ? scaledStep / peclet : scaledStep);
+  const BidisperseSuspension suspension = bidisperseSuspension(n, phi, lambda, y2);
+  const double hardCore = 1 / (1 - delta);
+  const Box box = Box::periodic(suspension.boxLength).sheared(0);
+  ParticleData particles(system, n);
+  particles.setRadii(suspension.radii);
+  particles.setTypes(suspension.types);
+  particles.setPositions(randomHardSpheres(Box::periodic(suspension.boxLength), suspension.radii, system.seed(),
+                                           /*monteCarloSweeps=*/50, hardCore));
+
+  SpectralEwaldFTS::Parameters far;
+  far.tolerance = tolerance;
+  far.pressure = true;  // the traces of the stresslets: Π^E, Π^B
+  StokesianDynamics::Parameters p;
+  p.box = box, p.timeStep = dt, p.temperature = kT, p.viscosity = eta, p.shearRate = shearRate;
+  p.brownian = model == "nf" ? StokesianDynamics::BrownianModel::meanField : StokesianDynamics::BrownianModel::full;
+  p.solver.tolerance = tolerance;
+  StokesianDynamics sd(particles, std::make_shared<SpectralEwaldFTS>(far), p);
+  SteepRepulsion::Parameters repulsion;
+  repulsion.epsilon = real(kT * std::max(1.0, peclet));
+  repulsion.sigmaPerContact = real(hardCore);
+  sd.add(PairForces<SteepRepulsion>(particles, SteepRepulsion(repulsion)));
+
+  SuspensionStress stress;
+  Trajectory trajectory("seasd_shear.xyz", int(every * 10));
+  std::FILE* out = std::fopen("seasd_shear_stress.dat", "w");
+  std::fprintf(out, "# time");
+  for (const char* name : SuspensionStress::names()) std::fprintf(out, " %s", name);
+  for (const char* name : SuspensionStress::names()) std::fprintf(out, " mean_%s error_%s", name, name);
+  std::fprintf(out, "\n# eta/eta0, Pi/(n kT), N1 and N2/(eta0 gammadot); phi = %g, lambda = %g, y2 = %g, Pe = %g, "
+               "model %s, dt = %g\n", phi, lambda, y2, peclet, model.c_str(), double(dt));
+  std::FILE* msdFile = std::fopen("seasd_shear_msd.dat", "w");
+  std::fprintf(msdFile, "# time msd_y msd_z (all) then per species type 0, 1: msd_y msd_z\n");
+  const std::vector<Real3> start = particles.getUnwrappedPositions(sd.state().box);
+  Timer timer;
+  long outerIterations = 0, innerIterations = 0;
+  Progress progress(steps);
+  for (long step = 0; step < steps; ++step) {
+    sd.forwardTime();
+    outerIterations += sd.lastStep().deterministic.outerIterations + sd.lastStep().brownianStart.outerIterations +
+                       sd.lastStep().brownianMidpoint.outerIterations;
+    innerIterations += sd.lastStep().deterministic.innerIterations + sd.lastStep().brownianStart.innerIterations +
+                       sd.lastStep().brownianMidpoint.innerIterations;
+    trajectory.write(particles, sd.state().box, sd.state().step, sd.state().time);
+    if (sd.state().step % every == 0) {
+      stress.sample(sd, particles);
+      const auto& now = stress.last()[0];
+      const auto mean = stress.mean()[0], error = stress.error()[0];
+      std::fprintf(out, "%.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g", sd.state().time, now.etaE, now.etaB, now.etaP,
+                   now.piE, now.piB, now.piP, now.n1, now.n2);
+      const double m[] = {mean.etaE, mean.etaB, mean.etaP, mean.piE, mean.piB, mean.piP, mean.n1, mean.n2};
+      const double e[] = {error.etaE, error.etaB, error.etaP, error.piE, error.piB, error.piP, error.n1, error.n2};
+      for (int k = 0; k < SuspensionStress::observableCount; ++k) std::fprintf(out, " %.6g %.6g", m[k], e[k]);
+      std::fprintf(out, "\n");
+      // y and z unwrap without the Lees–Edwards x shift, so their displacements are continuous.
+      const std::vector<Real3> unwrapped = particles.getUnwrappedPositions(sd.state().box);
+      double msd[3][2] = {{0, 0}, {0, 0}, {0, 0}};
+      int count[3] = {0, 0, 0};
+      for (int i = 0; i < n; ++i)
+        for (int g : {0, suspension.types[i] + 1}) {
+          msd[g][0] += (unwrapped[i].y - start[i].y) * (unwrapped[i].y - start[i].y);
+          msd[g][1] += (unwrapped[i].z - start[i].z) * (unwrapped[i].z - start[i].z);
+          ++count[g];
+        }
+      std::fprintf(msdFile, "%.6g", sd.state().time);
+      for (int g = 0; g < 3; ++g)
+        if (count[g]) std::fprintf(msdFile, " %.6g %.6g", msd[g][0] / count[g], msd[g][1] / count[g]);
+      std::fprintf(msdFile, "\n");
+    }
+    progress(step);
+  }
+  std::fclose(out);
+  std::fclose(msdFile);
+  const double seconds = timer.seconds();
+  std::printf("{\"what\": \"seasd_shear\", \"N\": %d, \"phi\": %g, \"lambda\": %g, \"y2\": %g, \"Pe\": %g, \"model\": "
+              "\"%s\", \"steps\": %ld, \"dt\": %g, \"time_per_step_s\": %.6g, \"outer_iterations_per_step\": %.3g, "
+              "\"inner_iterations_per_step\": %.3g, \"samples\": %d",
+              n, phi, lambda, y2, peclet, model.c_str(), steps, double(dt), steps ? seconds / steps : 0.0,
+              steps ? double(outerIterations) / steps : 0.0, steps ? double(innerIterations) / steps : 0.0,
+              stress.samples());
+  if (stress.samples() > 0) {
+    const auto mean = stress.mean()[0], error = stress.error()[0];
+    const double m[] = {mean.etaE, mean.etaB, mean.etaP, mean.piE, mean.piB, mean.piP, mean.n1, mean.n2};
+    const double e[] = {error.etaE, error.etaB, error.etaP, error.piE, error.piB, error.piP, error.n1, error.n2};
+    for (int k = 0; k < SuspensionStress::observableCount; ++k)
+      std::printf(", \"%s\": %.5g, \"%s_error\": %.3g", SuspensionStress::names()[k], m[k], SuspensionStress::names()[k],
+                  std::isfinite(e[k]) ? e[k] : -1.0);
+  }
+  std::printf(", \"device\": \"%s\"}\n", system.deviceName().c_str());
+}

@@ -1,0 +1,198 @@
+// Short-time transport properties of hard-sphere suspensions by SEASD (Wang & Brady, J. Comput.
+// Phys. 2016, Sec. 6.1): averages over independent random configurations of
+//   * the translational and rotational short-time self-diffusivities per species, Eq. (80),
+//     matrix-free as in Sierou & Brady: random forces (or torques) F^R with ⟨F^R F^R⟩ = I give
+//     ⟨F^R·U^R⟩ = tr R_FU⁻¹ per sphere; corrected for the finite size by Eq. (81);
+//   * the high-frequency shear viscosity η_s/η₀ − 1 = n⟨S^E⟩_xy/(η₀γ̇), Eq. (84), from a pure
+//     shear with no forces;
+//   * the sedimentation velocities per species under equal density (F₂/F₁ = λ³, Sec. 6.1.2), in
+//     the frame of zero mean fluid velocity (the k = 0 mode of the periodic far field), with the
+//     finite-size correction of Eqs. (82)–(83) for monodisperse suspensions (S(0) from
+//     Percus–Yevick, (1 − φ)⁴/(1 + 2φ)²); bidisperse values are reported uncorrected (the
+//     partial S_αβ(0) of polydisperse Percus–Yevick are not implemented);
+//   * the osmotic pressure Π/(nkT) = 1 − ⅓n⟨S^B⟩:I/(nkT), Eq. (85), by one SEASD Brownian step per
+//     configuration (the paper's "static" estimate, Sec. 6.2, Fig. 12), to compare with
+//     Carnahan–Starling (86) or BMCSL (87), which are printed alongside.
+//   seasd_static [--particles 200] [--phi 0.1,0.2,0.3,0.4,0.5] [--size-ratio 1] [--large-fraction 0]
+//                [--configurations 10] [--tolerance 1e-3] [--seed K]
+// Units: a₁ = 1, kT = 1, η₀ = 1/(6π), so that d₀^t = kT/(6πη₀a₁) = 1. One JSON line per φ.
+// The high-frequency bulk viscosity κ_s of Eq. (84) needs an imposed expansion and is not computed.
+#include <stokesian.h>
+
+#include <cmath>
+#include <memory>
+#include <cstdio>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "Interactor/lubrication/NearFieldResistance.h"
+#include "Interactor/seasd/StokesianDynamicsSolver.h"
+#include "utils/SymmetricTraceless.h"
+
+using namespace stokesian;
+
+namespace {
+
+std::vector<double> parseList(const std::string& s) {
+  std::vector<double> v;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) v.push_back(std::stod(item));
+  return v;
+}
+
+// Mean and standard error over configurations.
+struct Average {
+  double sum = 0, square = 0;
+  int count = 0;
+  void add(double x) { sum += x, square += x * x, ++count; }
+  double mean() const { return count ? sum / count : NAN; }
+  double error() const {
+    if (count < 2) return NAN;
+    const double m = mean();
+    return std::sqrt(std::max(0.0, (square / count - m * m) * count / (count - 1)) / count);
+  }
+};
+
+// Eq. (87) (BMCSL; Carnahan–Starling (86) at λ = 1 or without large spheres): Π/(nkT) for volume
+// fractions y₁, y₂ and number fractions x₁, x₂ of a bidisperse suspension of size ratio λ.
+double bmcsl(double phi, double lambda, double y2, double x2) {
+  const double y1 = 1 - y2, x1 = 1 - x2;
+  const double delta = std::sqrt(y1 * y2) * std::sqrt(x1 * x2) * (lambda - 1) * (lambda - 1) / lambda;
+  const double z1 = delta * (1 + lambda) / std::sqrt(lambda), z2 = delta * (y1 * lambda + y2) / std::sqrt(lambda);
+  const double z3 = std::pow(std::cbrt(y1 * y1 * x1) + std::cbrt(y2 * y2 * x2), 3);
+  return (1 + phi + phi * phi - 3 * phi * (z1 + z2 * phi) - z3 * phi * phi * phi) / std::pow(1 - phi, 3);
+}
+
+void printAverage(const char* name, const Average& a) {
+  std::printf(", \"%s\": %.5g, \"%s_error\": ", name, a.mean(), name);
+  if (std::isfinite(a.error())) std::printf("%.3g", a.error());
+  else std::printf("null");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  System system(argc, argv);
+  system.requireOnlyOptions({"--particles", "--phi", "--size-ratio", "--large-fraction", "--configurations", "--tolerance"});
+  const int n = system.option("--particles", 200);
+  const std::vector<double> phis = parseList(system.option("--phi", std::string("0.1,0.2,0.3,0.4,0.5")));
+  const double lambda = system.option("--size-ratio", 1.0);
+  const double y2 = system.option("--large-fraction", 0.0);
+  const int configurations = system.option("--configurations", 10);
+  const double tolerance = system.option("--tolerance", 1e-3);
+  require(configurations > 0, "seasd_static: --configurations must be positive, got ", configurations);
+  const double kT = 1, eta = 1 / (6 * M_PI), shearRate = 1;
+
+  for (double phi : phis) {
+    const BidisperseSuspension suspension = bidisperseSuspension(n, phi, lambda, y2);
+    const int species = suspension.large > 0 ? 2 : 1;
+    const Box box = Box::periodic(suspension.boxLength);
+    ParticleData particles(system, n);
+    particles.setRadii(suspension.radii);
+    SpectralEwaldFTS::Parameters farParameters;
+    farParameters.tolerance = tolerance;
+    SpectralEwaldFTS far(farParameters);
+    NearFieldResistance near(particles);
+    StokesianDynamicsSolver::Parameters solverParameters;
+    solverParameters.tolerance = tolerance;
+    StokesianDynamicsSolver solver(particles, solverParameters);
+
+    Average dt[2], dr[2], us[2], viscosity, iterations, osmotic;
+    std::mt19937_64 gen(system.seed() + std::uint64_t(1e6 * phi));
+    std::normal_distribution<double> normal;
+    Timer timer;
+    for (int c = 0; c < configurations; ++c) {
+      const std::vector<Real3> x = randomHardSpheres(box, suspension.radii, gen(), /*monteCarloSweeps=*/100);
+      particles.setPositions(x);
+      far.setConfiguration(particles, box, eta);
+      near.assemble(box, eta);
+      DeviceBuffer<Real3> U, W, none(std::vector<Real3>(n, Real3{0, 0, 0}));
+      DeviceBuffer<real> S;
+      // Storage order is id order here (no sort), so host arrays index particles by id.
+      std::vector<Real3> F(n), T(n);
+      for (int i = 0; i < n; ++i) {
+        F[i] = {real(normal(gen)), real(normal(gen)), real(normal(gen))};
+        T[i] = {real(normal(gen)), real(normal(gen)), real(normal(gen))};
+      }
+      // Translation and rotation separately, so that each trace estimate has only its own noise.
+      const StokesianDynamicsSolver::StrainRate noStrain{};
+      const DeviceBuffer<Real3> dF(F), dT(T);
+      iterations.add(solver.solve(far, near, eta, dF, none, noStrain, U, W, S).outerIterations);
+      std::vector<Real3> u = U.toHost();
+      double trace[2] = {0, 0};
+      for (int i = 0; i < n; ++i) trace[suspension.types[i]] += dot(F[i], u[i]);
+      solver.solve(far, near, eta, none, dT, noStrain, U, W, S);
+      std::vector<Real3> w = W.toHost();
+      double traceR[2] = {0, 0};
+      for (int i = 0; i < n; ++i) traceR[suspension.types[i]] += dot(T[i], w[i]);
+      const int count[2] = {n - suspension.large, suspension.large};
+      for (int s = 0; s < species; ++s) {
+        const double a = s == 0 ? 1 : lambda;
+        const double d0t = kT / (6 * M_PI * eta * a), d0r = kT / (8 * M_PI * eta * a * a * a);
+        dt[s].add(kT * trace[s] / (3 * count[s]) / d0t);
+        dr[s].add(kT * traceR[s] / (3 * count[s]) / d0r);
+      }
+      // η_s: pure shear E∞ = γ̇/2 (xy + yx), no forces; S^H = −S (GrandMobilityFTS.h sign).
+      solver.solve(far, near, eta, none, none, {0, 0, shearRate / std::sqrt(2.0), 0, 0}, U, W, S);
+      const std::vector<real> s = S.toHost();
+      double sxy = 0;
+      for (int i = 0; i < n; ++i) sxy += -s[5 * i + 2] / std::sqrt(2.0);  // (e3 component)/√2 = S_xy
+      const double volume = std::pow(double(suspension.boxLength), 3);
+      viscosity.add(sxy / volume / (eta * shearRate));
+      // Sedimentation: F_α = 6πη a₁ λ_α³ (equal density), along −z; U_{s,α}/U_{0,α}.
+      std::vector<Real3> G(n);
+      for (int i = 0; i < n; ++i) {
+        const double a = suspension.radii[i];
+        G[i] = {0, 0, real(-6 * M_PI * eta * a * a * a)};
+      }
+      solver.solve(far, near, eta, DeviceBuffer<Real3>(G), none, noStrain, U, W, S);
+      u = U.toHost();
+      double sum[2] = {0, 0};
+      for (int i = 0; i < n; ++i) sum[suspension.types[i]] += u[i].z;
+      for (int s2 = 0; s2 < species; ++s2) {
+        const double a = s2 == 0 ? 1 : lambda;
+        const double u0 = -6 * M_PI * eta * a * a * a / (6 * M_PI * eta * a);
+        us[s2].add(sum[s2] / count[s2] / u0);
+      }
+      // Π^B: one Brownian step at Pe = 0 from this configuration (Δt = 1e-3 a₁²/d₀, Sec. 6.2).
+      SpectralEwaldFTS::Parameters brownianFar = farParameters;
+      brownianFar.pressure = true;
+      StokesianDynamics::Parameters sdp;
+      sdp.box = box, sdp.timeStep = real(1e-3), sdp.temperature = real(kT), sdp.viscosity = real(eta);
+      sdp.solver.tolerance = tolerance;
+      StokesianDynamics sd(particles, std::make_shared<SpectralEwaldFTS>(brownianFar), sdp);
+      sd.forwardTime();
+      SuspensionStress stress(2);
+      stress.sample(sd, particles);
+      osmotic.add(stress.last()[0].piB);
+    }
+    const double seconds = timer.seconds();
+    // Eq. (81): Δ_N d^t = 1.76 d₀₁/(x₁ + x₂λ³)^{1/3} (η₀/η_s)(φ/N)^{1/3}, per species in units of its d₀.
+    const double x2 = double(suspension.large) / n, x1 = 1 - x2;
+    const double etaS = 1 + viscosity.mean();
+    const double correction = 1.76 / std::cbrt(x1 + x2 * lambda * lambda * lambda) / etaS * std::cbrt(phi / n);
+    std::printf("{\"what\": \"seasd_static\", \"N\": %d, \"phi\": %g, \"lambda\": %g, \"y2\": %g, \"configurations\": %d, "
+                "\"tolerance\": %g, \"outer_iterations\": %.3g, \"time_per_configuration_s\": %.4g",
+                n, phi, lambda, y2, configurations, tolerance, iterations.mean(), seconds / configurations);
+    for (int s = 0; s < species; ++s) {
+      const std::string k = std::to_string(s + 1);
+      const double a = s == 0 ? 1 : lambda;  // correction in units of the species' own d₀: × a_α/a₁
+      printAverage(("dt_" + k).c_str(), dt[s]);
+      std::printf(", \"dt_%s_corrected\": %.5g", k.c_str(), dt[s].mean() + correction * a);
+      printAverage(("dr_" + k).c_str(), dr[s]);
+      printAverage(("Us_" + k).c_str(), us[s]);
+    }
+    if (species == 1) {
+      const double s0 = std::pow(1 - phi, 4) / std::pow(1 + 2 * phi, 2);
+      std::printf(", \"Us_1_corrected\": %.5g", us[0].mean() + correction * s0);
+    }
+    printAverage("eta_s_minus_1", viscosity);
+    printAverage("Pi_B", osmotic);
+    std::printf(", \"Pi_%s\": %.5g", species == 1 ? "CS" : "BMCSL", bmcsl(phi, lambda, y2, x2));
+    std::printf(", \"device\": \"%s\"}\n", system.deviceName().c_str());
+    std::fflush(stdout);
+  }
+}
