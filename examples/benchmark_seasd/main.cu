@@ -8,6 +8,7 @@
 // Δt = 1e-3, time per step measured after one warm-up step. One JSON line per (N, model).
 #include <stokesian.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -53,12 +54,14 @@ int main(int argc, char** argv) {
       p.timeStep = dt, p.temperature = kT, p.viscosity = eta, p.shearRate = real(peclet);
       p.brownian = model == "nf" ? StokesianDynamics::BrownianModel::meanField : StokesianDynamics::BrownianModel::full;
       p.solver.tolerance = tolerance;
+      p.excludedVolume = delta;
+      // Small boxes: the lubrication cutoff lowered to what fits (examples/seasd_shear).
+      const double aMax = lambda, skin = 0.1 * aMax;
+      p.nearField.list.skin = real(skin);
+      p.nearField.tables.cutoff =
+          std::min(4.0, 0.999 * NearFieldResistance::largestFittingCutoff(p.box, aMax, skin));
       auto farField = std::make_shared<SpectralEwaldFTS>(far);
       StokesianDynamics sd(particles, farField, p);
-      SteepRepulsion::Parameters repulsion;
-      repulsion.epsilon = kT;
-      repulsion.sigmaPerContact = real(hardCore);
-      sd.add(PairForces<SteepRepulsion>(particles, SteepRepulsion(repulsion)));
       sd.forwardTime();  // warm-up: plans, lists, Krylov bases
       long outer = 0, inner = 0, noise = 0;
       Timer timer(system.stream());
@@ -74,10 +77,10 @@ int main(int argc, char** argv) {
       std::printf("{\"what\": \"seasd_step\", \"model\": \"%s\", \"N\": %d, \"phi\": %g, \"lambda\": %g, \"y2\": %g, "
                   "\"Pe\": %g, \"tolerance\": %g, \"steps\": %d, \"time_per_step_s\": %.6g, \"time_per_step_per_particle_s\": "
                   "%.4g, \"outer_iterations_per_step\": %.4g, \"inner_iterations_per_step\": %.4g, "
-                  "\"far_field_noise_matvecs_per_step\": %.4g, \"grid\": %d, \"support\": %d, \"xi\": %.5g, \"r_cut\": %.5g, "
+                  "\"far_field_noise_matvecs_per_step\": %.4g, \"lubrication_cutoff_s\": %.4g, \"grid\": %d, \"support\": %d, \"xi\": %.5g, \"r_cut\": %.5g, "
                   "\"device\": \"%s\"}\n",
                   model.c_str(), int(n), phi, lambda, y2, peclet, tolerance, steps, seconds / steps, seconds / steps / n,
-                  double(outer) / steps, double(inner) / steps, double(noise) / steps, c.grid, c.support, c.xi, c.rCut,
+                  double(outer) / steps, double(inner) / steps, double(noise) / steps, p.nearField.tables.cutoff, c.grid, c.support, c.xi, c.rCut,
                   system.deviceName().c_str());
       std::fflush(stdout);
       stopped[m] = seconds > maxSeconds;

@@ -6,9 +6,8 @@
 // Units: small radius a₁ = 1, kT = 1, η = 1/(6π), so that d₀ = kT/(6πηa₁) = 1, the diffusive time
 // a₁²/d₀ = 1 and Pe = 6πηa₁³γ̇/kT = γ̇ (Eq. (77)). Time is in diffusive units for Pe ≤ 1 and in
 // 1/γ̇ above (the paper's scaling): --dt is in those units.
-// Excluded volume (Eq. (89)): the spheres' hard cores have radius b = a/(1 − δ), kept apart by a
-// steep repulsion (Potentials.h SteepRepulsion at contact of the b's, ε = kT max(1, Pe) so that the
-// contact force ≈ 67 ε/a₁ exceeds the shear force Pe kT/a₁).
+// Excluded volume (Eq. (89)): the spheres' hard cores have radius b = a/(1 − δ), kept apart by the
+// Heyes–Melrose overlap correction (StokesianDynamics::Parameters::excludedVolume); no potential.
 // Writes seasd_shear_stress.dat (per sample: time, the instantaneous observables of
 // SuspensionStress.h and their running means with block-average error bars), seasd_shear_msd.dat
 // (the mean-square displacements along y (gradient) and z (vorticity) per species, whose slopes
@@ -65,11 +64,13 @@ int main(int argc, char** argv) {
   p.box = box, p.timeStep = dt, p.temperature = kT, p.viscosity = eta, p.shearRate = shearRate;
   p.brownian = model == "nf" ? StokesianDynamics::BrownianModel::meanField : StokesianDynamics::BrownianModel::full;
   p.solver.tolerance = tolerance;
+  p.excludedVolume = delta;
+  // A box of a few hundred spheres cannot hold the lubrication cutoff s = 4 of the largest pairs
+  // within half its face spacing: the cutoff is lowered to what fits (printed at the end).
+  const double aMax = lambda * 1.0, skin = 0.1 * aMax;
+  p.nearField.list.skin = real(skin);
+  p.nearField.tables.cutoff = std::min(4.0, 0.999 * NearFieldResistance::largestFittingCutoff(box, aMax, skin));
   StokesianDynamics sd(particles, std::make_shared<SpectralEwaldFTS>(far), p);
-  SteepRepulsion::Parameters repulsion;
-  repulsion.epsilon = real(kT * std::max(1.0, peclet));
-  repulsion.sigmaPerContact = real(hardCore);
-  sd.add(PairForces<SteepRepulsion>(particles, SteepRepulsion(repulsion)));
 
   SuspensionStress stress;
   Trajectory trajectory("seasd_shear.xyz", int(every * 10));
@@ -124,10 +125,10 @@ int main(int argc, char** argv) {
   const double seconds = timer.seconds();
   std::printf("{\"what\": \"seasd_shear\", \"N\": %d, \"phi\": %g, \"lambda\": %g, \"y2\": %g, \"Pe\": %g, \"model\": "
               "\"%s\", \"steps\": %ld, \"dt\": %g, \"time_per_step_s\": %.6g, \"outer_iterations_per_step\": %.3g, "
-              "\"inner_iterations_per_step\": %.3g, \"samples\": %d",
+              "\"inner_iterations_per_step\": %.3g, \"lubrication_cutoff_s\": %.4g, \"samples\": %d",
               n, phi, lambda, y2, peclet, model.c_str(), steps, double(dt), steps ? seconds / steps : 0.0,
               steps ? double(outerIterations) / steps : 0.0, steps ? double(innerIterations) / steps : 0.0,
-              stress.samples());
+              p.nearField.tables.cutoff, stress.samples());
   if (stress.samples() > 0) {
     const auto mean = stress.mean()[0], error = stress.error()[0];
     const double m[] = {mean.etaE, mean.etaB, mean.etaP, mean.piE, mean.piB, mean.piP, mean.n1, mean.n2};

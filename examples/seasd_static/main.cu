@@ -19,6 +19,7 @@
 // The high-frequency bulk viscosity κ_s of Eq. (84) needs an imposed expansion and is not computed.
 #include <stokesian.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <cstdio>
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
   const int configurations = system.option("--configurations", 10);
   const double tolerance = system.option("--tolerance", 1e-3);
   require(configurations > 0, "seasd_static: --configurations must be positive, got ", configurations);
-  const double kT = 1, eta = 1 / (6 * M_PI), shearRate = 1;
+  const double kT = 1, eta = 1 / (6 * M_PI), shearRate = 1, excludedVolume = 5e-4;
 
   for (double phi : phis) {
     const BidisperseSuspension suspension = bidisperseSuspension(n, phi, lambda, y2);
@@ -95,7 +96,12 @@ int main(int argc, char** argv) {
     SpectralEwaldFTS::Parameters farParameters;
     farParameters.tolerance = tolerance;
     SpectralEwaldFTS far(farParameters);
-    NearFieldResistance near(particles);
+    // Small boxes: the lubrication cutoff lowered to what fits (examples/seasd_shear).
+    NearFieldResistance::Parameters nearParameters;
+    const double aMax = lambda, skin = 0.1 * aMax;
+    nearParameters.list.skin = real(skin);
+    nearParameters.tables.cutoff = std::min(4.0, 0.999 * NearFieldResistance::largestFittingCutoff(box, aMax, skin));
+    NearFieldResistance near(particles, nearParameters);
     StokesianDynamicsSolver::Parameters solverParameters;
     solverParameters.tolerance = tolerance;
     StokesianDynamicsSolver solver(particles, solverParameters);
@@ -105,7 +111,9 @@ int main(int argc, char** argv) {
     std::normal_distribution<double> normal;
     Timer timer;
     for (int c = 0; c < configurations; ++c) {
-      const std::vector<Real3> x = randomHardSpheres(box, suspension.radii, gen(), /*monteCarloSweeps=*/100);
+      // Hard cores of δ = 5e-4 (Eq. (89)), as in the dynamic runs: the Brownian step below keeps them apart.
+      const std::vector<Real3> x =
+          randomHardSpheres(box, suspension.radii, gen(), /*monteCarloSweeps=*/100, 1 / (1 - excludedVolume));
       particles.setPositions(x);
       far.setConfiguration(particles, box, eta);
       near.assemble(box, eta);
@@ -163,6 +171,8 @@ int main(int argc, char** argv) {
       StokesianDynamics::Parameters sdp;
       sdp.box = box, sdp.timeStep = real(1e-3), sdp.temperature = real(kT), sdp.viscosity = real(eta);
       sdp.solver.tolerance = tolerance;
+      sdp.excludedVolume = excludedVolume;
+      sdp.nearField = nearParameters;
       StokesianDynamics sd(particles, std::make_shared<SpectralEwaldFTS>(brownianFar), sdp);
       sd.forwardTime();
       SuspensionStress stress(2);
@@ -175,8 +185,8 @@ int main(int argc, char** argv) {
     const double etaS = 1 + viscosity.mean();
     const double correction = 1.76 / std::cbrt(x1 + x2 * lambda * lambda * lambda) / etaS * std::cbrt(phi / n);
     std::printf("{\"what\": \"seasd_static\", \"N\": %d, \"phi\": %g, \"lambda\": %g, \"y2\": %g, \"configurations\": %d, "
-                "\"tolerance\": %g, \"outer_iterations\": %.3g, \"time_per_configuration_s\": %.4g",
-                n, phi, lambda, y2, configurations, tolerance, iterations.mean(), seconds / configurations);
+                "\"tolerance\": %g, \"lubrication_cutoff_s\": %.4g, \"outer_iterations\": %.3g, \"time_per_configuration_s\": %.4g",
+                n, phi, lambda, y2, configurations, tolerance, nearParameters.tables.cutoff, iterations.mean(), seconds / configurations);
     for (int s = 0; s < species; ++s) {
       const std::string k = std::to_string(s + 1);
       const double a = s == 0 ? 1 : lambda;  // correction in units of the species' own d₀: × a_α/a₁

@@ -118,6 +118,10 @@ StokesianDynamics::StokesianDynamics(ParticleData& particles, std::shared_ptr<Gr
     meanFieldFarField_ = std::make_unique<MeanFieldGrandMobility>(
         particles, parameters.meanField.empty() ? seasd::bidisperseTable1Species(particles.minRadius())
                                                 : parameters.meanField);
+  if (parameters.excludedVolume > 0) {
+    cores_ = std::make_unique<HardCoreOverlaps>(particles, HardCoreOverlaps::Parameters{parameters.excludedVolume});
+    cores_->resolve(state().box);
+  }
   configure(state().box);  // validates the box and the configuration for the far field now
 }
 
@@ -172,6 +176,7 @@ void StokesianDynamics::brownianSolves(const Box& box) {
               MidpointPositions{startPosition_.data(), startImage_.data(), brownianVelocity_.data(),
                                 real(s.timeStep / (2 * divisor)), box, p.positions().data(), p.images().data()},
               stream);
+  if (cores_) cores_->resolve(box);
   if (!meanFieldFarField_) farField_->setConfiguration(p, box, eta);  // the mean field depends on radii only
   nearField_.assemble(box, eta);
   report_.brownianMidpoint = solver_.solve(brownianFar, nearField_, eta, brownianForce_, brownianTorque_, none,
@@ -220,6 +225,7 @@ void StokesianDynamics::forwardTime() {
                         start.timeStep, start.shearRate, end, strainShift, p.positions().data(), p.images().data(),
                         p.orientations().data(), p.velocities().data(), p.angularVelocities().data()},
               stream);
+  if (cores_) cores_->resolve(end);
   completeStep(end);
 }
 

@@ -17,6 +17,10 @@
 //      at X⁰ → U⁰, S⁰, and at the intermediate X' = X⁰ + (Δt/2n) U⁰ → U', S' (the same F^B);
 //   3. U^B = U⁰ + n (U' − U⁰), X¹ = X⁰ + Δt [u∞ + U^D + U^B] (u∞ at the mean height of the step),
 //      and the Brownian stresslet S^B = n (S' − S⁰).
+// With Parameters::excludedVolume δ > 0, X' and X¹ are corrected for overlaps of the hard cores
+// b = a/(1 − δ) (Eq. (89); HardCoreOverlaps.h, Heyes & Melrose), so that the hydrodynamic spheres
+// never touch; the spheres must then start with non-overlapping cores (they are separated once at
+// construction).
 // The drift and the Brownian stresslet come from Banchio & Brady's modified midpoint scheme
 // (J. Chem. Phys. 118, 10323 (2003), [39]; the paper gives no algorithm, guide §9): with F^B of
 // covariance (2kT/Δt) R and ΔX' = (Δt/2n) R⁻¹F^B, ⟨R⁻¹(X')F^B − R⁻¹(X⁰)F^B⟩ = (Δt/2n)(2kT/Δt)
@@ -42,6 +46,7 @@
 #include <memory>
 #include <vector>
 
+#include "Integrator/HardCoreOverlaps.h"
 #include "Integrator/Integrator.h"
 #include "Interactor/GrandMobility.h"
 #include "Interactor/lubrication/NearFieldResistance.h"
@@ -72,6 +77,9 @@ class StokesianDynamics : public Integrator {
     NearFieldResistance::Parameters nearField;
     FarFieldBrownianForce::Parameters brownianFarField;
     int midpointDivisor = 1;                       // n of the modified midpoint (>= 1)
+    // δ of Eq. (89); > 0: hard cores of radius a/(1 − δ) kept apart by HardCoreOverlaps at the
+    // start, at X' and at X¹ (the paper's hard-core model, 5e-4 in Sec. 6.3); 0: none.
+    double excludedVolume = 0;
   };
   struct StepReport {
     StokesianDynamicsSolver::Result deterministic, brownianStart, brownianMidpoint;
@@ -111,6 +119,7 @@ class StokesianDynamics : public Integrator {
   Parameters parameters_;
   std::shared_ptr<GrandMobility> farField_;
   std::unique_ptr<MeanFieldGrandMobility> meanFieldFarField_;
+  std::unique_ptr<HardCoreOverlaps> cores_;
   NearFieldResistance nearField_;
   StokesianDynamicsSolver solver_;
   NearFieldBrownianForce nearBrownian_;

@@ -168,6 +168,12 @@ struct NearFieldPressureSpMV {
 
 }  // namespace detail
 
+double NearFieldResistance::largestFittingCutoff(const Box& box, double maxRadius, double skin) {
+  require(maxRadius > 0 && skin >= 0, "NearFieldResistance::largestFittingCutoff: maxRadius ", maxRadius, ", skin ", skin);
+  // r_c = s_c (a_i + a_j)/2 + skin <= minimumWidth/2 for a_i = a_j = maxRadius.
+  return (0.5 * double(box.minimumWidth()) - skin) / maxRadius;
+}
+
 NearFieldResistance::NearFieldResistance(ParticleData& particles, const Parameters& parameters)
     : particles_(&particles),
       parameters_(parameters),

@@ -416,6 +416,11 @@ class NearFieldResistance {
     NeighbourList::Parameters list;
   };
   NearFieldResistance(ParticleData& particles, const Parameters& parameters);
+  // The largest cutoff s_c (in s = 2r/(a_i + a_j)) whose neighbour search, with the list skin
+  // `skin`, fits half the smallest face spacing of `box` over its whole strain range for spheres
+  // up to maxRadius: small periodic boxes (a few hundred spheres) cannot hold s_c = 4 for their
+  // largest pairs, and a caller may choose min(4, this) explicitly instead of enlarging the box.
+  static double largestFittingCutoff(const Box& box, double maxRadius, double skin);
   explicit NearFieldResistance(ParticleData& particles) : NearFieldResistance(particles, Parameters{}) {}
 
   // Updates the neighbour list for `box` and assembles R^nf for the current positions and radii
