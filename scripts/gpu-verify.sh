@@ -8,7 +8,8 @@
 #   tests:      configure, build, ctest
 #   benchmarks: benchmark_bd, _pair_forces, _pse (issue #3 default table), _lubrication, _dpstokes,
 #               _seasd (issue #7: SEASD and SEASD-nf steps, 20 timed steps per size)
-#   sweeps:     the PSE volume-fraction, tolerance and splitting sweeps of issue #3
+#   sweeps:     the PSE volume-fraction, tolerance and splitting sweeps of issue #3, a SEASD shear run
+#               (issue #7) and the microroller example at 2^20 particles (issue #4)
 set -uo pipefail
 out=${1:-gpu-results}
 stage=${2:-all}
@@ -42,6 +43,9 @@ if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
   for xi in 0.3 0.4 0.5; do
     timeout 60 "$pse" --xi "$xi" --min-n 2000000 --max-n 2000000 --max-reference-n 0 2>/dev/null | tee -a "$out/sweeps.json"
   done
+  # SEASD under shear (issue #7): N = 200, φ = 0.45, λ = 2, y₂ = 0.5 at Pe = 10, 2000 steps (2 strain units).
+  [ -x "$build/examples/seasd_shear" ] && (mkdir -p /tmp/shear && cd /tmp/shear && timeout 150 "$build/examples/seasd_shear" \
+     --particles 200 --peclet 10 --steps 2000 --output-every 20 --log-level warning 2>/dev/null | tail -1) | tee -a "$out/sweeps.json"
   # The microroller example at 2^20 particles, a few steps (issue #4: "at up to 10^6 particles").
   (mkdir -p /tmp/rollers && cd /tmp/rollers && timeout 150 "$build/examples/microrollers" --particles 1048576 \
      --steps 20 --output-every 10 --log-level warning 2>&1 | tail -3; cat microrollers_velocity.dat) | tee "$out/microrollers.txt"
