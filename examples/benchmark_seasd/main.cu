@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
       particles.setRadii(suspension.radii);
       particles.setTypes(suspension.types);
       particles.setPositions(randomHardSpheres(Box::periodic(suspension.boxLength), suspension.radii, system.seed(),
-                                               /*monteCarloSweeps=*/5, hardCore));
+                                               /*monteCarloSweeps=*/300, hardCore));
       SpectralEwaldFTS::Parameters far;
       far.tolerance = tolerance;
       StokesianDynamics::Parameters p;

@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   particles.setRadii(suspension.radii);
   particles.setTypes(suspension.types);
   particles.setPositions(randomHardSpheres(Box::periodic(suspension.boxLength), suspension.radii, system.seed(),
-                                           /*monteCarloSweeps=*/50, hardCore));
+                                           /*monteCarloSweeps=*/1000, hardCore));
 
   SpectralEwaldFTS::Parameters far;
   far.tolerance = tolerance;

@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
     for (int c = 0; c < configurations; ++c) {
       // Hard cores of δ = 5e-4 (Eq. (89)), as in the dynamic runs: the Brownian step below keeps them apart.
       const std::vector<Real3> x =
-          randomHardSpheres(box, suspension.radii, gen(), /*monteCarloSweeps=*/100, 1 / (1 - excludedVolume));
+          randomHardSpheres(box, suspension.radii, gen(), /*monteCarloSweeps=*/1000, 1 / (1 - excludedVolume));
       particles.setPositions(x);
       far.setConfiguration(particles, box, eta);
       near.assemble(box, eta);

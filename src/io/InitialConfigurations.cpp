@@ -196,9 +196,36 @@ std::vector<Real3> randomHardSpheres(const Box& box, const std::vector<real>& ra
   for (Point& x : r)
     for (int k = 0; k < 3; ++k) x.x[k] = unit(gen) * length[k];
 
+  // Hard-sphere Monte Carlo at the current scale: `sweeps` sweeps of N trial displacements.
+  double stepSize = 0.1 * aMax / contactFactor;
+  const auto monteCarlo = [&](int sweeps, double scale) {
+    cells.rebuild(r);
+    for (int sweep = 0; sweep < sweeps; ++sweep) {
+      int accepted = 0;
+      for (int trial = 0; trial < n; ++trial) {
+        const int i = int(gen() % std::uint64_t(n));
+        Point moved = r[i];
+        for (int k = 0; k < 3; ++k) moved.x[k] += 2 * stepSize * unit(gen);
+        moved = cells.wrapped(moved);
+        bool overlap = false;
+        cells.forNeighbours(moved, [&](int j) {
+          if (j == i || overlap) return;
+          overlap = norm(cells.difference(moved, r[j])) < scale * separation * (double(radii[i]) + radii[j]);
+        });
+        if (overlap) continue;
+        cells.remove(i, r[i]);
+        r[i] = moved;
+        cells.insert(i, r[i]);
+        ++accepted;
+      }
+      // Keep the acceptance near 40%.
+      stepSize = std::min(stepSize * (accepted > 0.4 * n ? 1.1 : 0.9), 0.5 * aMax);
+    }
+  };
+
   // Growth: scale s from a dilute start (volume fraction ≤ 0.1) to 1, relaxing overlaps each time.
   double scale = std::min(1.0, std::cbrt(0.1 / phi));
-  const int growthSteps = 40;
+  const int growthSteps = 40, growthMonteCarloSweeps = 5;
   const double growth = std::pow(1 / scale, 1.0 / growthSteps);
   std::vector<Point> push(n);
   for (;;) {
@@ -231,33 +258,13 @@ std::vector<Real3> randomHardSpheres(const Box& box, const std::vector<real>& ra
       }
     }
     if (scale == 1) break;
+    // A few sweeps at each density, so that the contacts the relaxation leaves are undone as
+    // they form (a relaxation-only packing is a contact network far from equilibrium).
+    monteCarlo(growthMonteCarloSweeps, scale);
     scale = std::min(1.0, scale * growth);
   }
 
-  // Hard-sphere Monte Carlo at full size.
-  cells.rebuild(r);
-  double stepSize = 0.1 * aMax / contactFactor;
-  for (int sweep = 0; sweep < monteCarloSweeps; ++sweep) {
-    int accepted = 0;
-    for (int trial = 0; trial < n; ++trial) {
-      const int i = int(gen() % std::uint64_t(n));
-      Point moved = r[i];
-      for (int k = 0; k < 3; ++k) moved.x[k] += 2 * stepSize * unit(gen);
-      moved = cells.wrapped(moved);
-      bool overlap = false;
-      cells.forNeighbours(moved, [&](int j) {
-        if (j == i || overlap) return;
-        overlap = norm(cells.difference(moved, r[j])) < separation * (double(radii[i]) + radii[j]);
-      });
-      if (overlap) continue;
-      cells.remove(i, r[i]);
-      r[i] = moved;
-      cells.insert(i, r[i]);
-      ++accepted;
-    }
-    // Keep the acceptance near 40%.
-    stepSize = std::min(stepSize * (accepted > 0.4 * n ? 1.1 : 0.9), 0.5 * aMax);
-  }
+  monteCarlo(monteCarloSweeps, 1);
   std::vector<Real3> out(n);
   for (int i = 0; i < n; ++i) out[i] = {real(r[i].x[0]), real(r[i].x[1]), real(r[i].x[2])};
   return out;

@@ -40,16 +40,19 @@ BidisperseSuspension bidisperseSuspension(int n, double phi, double sizeRatio, d
 // Random non-overlapping spheres of the given radii (any polydispersity) filling a box periodic
 // along x, y and z (strain 0): an equilibrium-like hard-sphere configuration for SEASD runs and
 // static averages (SEASD Sec. 6: packed, then equilibrated). Placed at random with all radii
-// scaled down, then grown in steps back to full size, each step followed by overlap relaxation
-// (every overlapping pair pushed apart along its line of centres until none is left); then
-// `monteCarloSweeps` sweeps of hard-sphere Monte Carlo displacements (acceptance kept near 40%)
-// decorrelate the structure from the growth. Spheres of radius a_i are kept at centre distances
+// scaled down, then grown in 40 steps back to full size, each step followed by overlap relaxation
+// (every overlapping pair pushed apart along its line of centres until none is left) and 5 sweeps
+// of hard-sphere Monte Carlo displacements (acceptance kept near 40%); then `monteCarloSweeps`
+// sweeps at full size undo the contact network the relaxation leaves. The default 1000 brings the
+// near-contact pair density to the equilibrium (Carnahan–Starling contact value) at φ = 0.45
+// (test_initial_configurations); 100 leaves several times too many near-touching pairs at φ = 0.5,
+// which inflates every lubrication-dominated average (diffusivities, viscosity, Π). Spheres of radius a_i are kept at centre distances
 // >= contactFactor (a_i + a_j) (contactFactor >= 1, e.g. 1/(1 - δ) for the excluded-volume radii
 // of SEASD Eq. (89)). Host code with a cell list: O(N) per sweep. Throws InvalidArgument when the
 // volume fraction (of the contactFactor-scaled spheres) exceeds 0.62, near random close packing,
 // where this growth no longer converges, or when the relaxation stalls (naming the largest overlap).
 std::vector<Real3> randomHardSpheres(const Box& box, const std::vector<real>& radii, std::uint64_t seed,
-                                     int monteCarloSweeps = 20, double contactFactor = 1);
+                                     int monteCarloSweeps = 1000, double contactFactor = 1);
 
 // Lattice spacing cubicLattice() would use, so callers can check it exceeds a contact distance.
 real cubicLatticeSpacing(const Box& box, int n);

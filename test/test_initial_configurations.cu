@@ -1,0 +1,71 @@
+// Initial configurations: the bidisperse split (SEASD Eq. (1), erratum E1) and random hard spheres
+// (no overlaps; the near-contact pair density of an equilibrium hard-sphere fluid).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "ErrorTesting.h"
+#include "core/Box.h"
+#include "io/InitialConfigurations.h"
+#include "utils/Backend.h"
+
+using namespace stokesian;
+
+// λ = 2, y₂ = 0.5: x₂ = 1/9 (guide §1), the box holds exactly φ.
+TEST(InitialConfigurations, BidisperseSplitFollowsTheVolumeShare) {
+  const BidisperseSuspension s = bidisperseSuspension(900, 0.45, 2, 0.5);
+  EXPECT_EQ(s.large, 100);
+  double volume = 0, large = 0;
+  for (int i = 0; i < 900; ++i) {
+    const double v = 4.0 / 3 * pi * std::pow(double(s.radii[i]), 3);
+    volume += v;
+    if (s.types[i] == 1) {
+      large += v;
+      EXPECT_EQ(s.radii[i], 2);
+    }
+  }
+  EXPECT_NEAR(volume / std::pow(double(s.boxLength), 3), 0.45, 1e-5);
+  EXPECT_NEAR(large / volume, 0.5, 1e-12);
+  EXPECT_EQ(bidisperseSuspension(50, 0.2, 1, 0.5).large, 0);  // λ = 1: monodisperse
+  EXPECT_NE(stokesian::testing::messageOf([] { bidisperseSuspension(10, 0.8, 2, 0.5); }).find("0.8"), std::string::npos);
+}
+
+// φ = 0.45, N = 400: no overlaps, and the number of neighbours per sphere with surface gap below
+// h = 0.04a close to the equilibrium value 24 φ g(σ) (h/σ) (1 + h/σ)² of a hard-sphere fluid at
+// the Carnahan–Starling contact value g(σ) = (1 − φ/2)/(1 − φ)³, σ = 2a (the shell integral
+// 4π n ∫ g r² dr with g ≈ g(σ) across the thin shell). Counting noise for ~200 pairs is ~7%; a
+// relaxation-only packing (no Monte Carlo) has about twice as many and fails.
+TEST(InitialConfigurations, RandomHardSpheresHaveTheEquilibriumContactDensity) {
+  const int n = 400;
+  const double phi = 0.45, h = 0.04;
+  const BidisperseSuspension s = bidisperseSuspension(n, phi, 1, 0);
+  const Box box = Box::periodic(s.boxLength);
+  const double g = (1 - phi / 2) / std::pow(1 - phi, 3);
+  const double expected = 24 * phi * g * (h / 2) * std::pow(1 + h / 2, 2);
+  double nearPerSphere[2];
+  for (int sweeps : {0, 1000}) {
+    const std::vector<Real3> x = randomHardSpheres(box, s.radii, 11, sweeps);
+    int near = 0;
+    double closest = 1e300;
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) {
+        const Real3 d = box.minimumImage(x[i] - x[j]);
+        const double r = std::sqrt(double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z);
+        closest = std::min(closest, r);
+        if (r - 2 < h) ++near;
+      }
+    EXPECT_GE(closest, 2 * (1 - 1e-6));
+    nearPerSphere[sweeps ? 1 : 0] = 2.0 * near / n;
+  }
+  EXPECT_NEAR(nearPerSphere[1] / expected, 1, 0.25) << nearPerSphere[1] << " vs " << expected;
+  EXPECT_GT(nearPerSphere[0] / expected, 1.4) << "the test cannot tell an unequilibrated packing";
+}
+
+TEST(InitialConfigurations, RandomHardSpheresRejectsImpossiblePackings) {
+  const BidisperseSuspension s = bidisperseSuspension(100, 0.6, 1, 0);
+  const std::string m = stokesian::testing::messageOf([&] {
+    randomHardSpheres(Box::periodic(s.boxLength), s.radii, 1, 0, 1.05);  // φ of the cores 0.69
+  });
+  EXPECT_NE(m.find("above 0.62"), std::string::npos) << m;
+}
