@@ -7,7 +7,7 @@
 # ($STOKESIAN_GPU_BUILD, default build-gpu) is reused when it is already there.
 #   tests:      configure, build, ctest
 #   benchmarks: benchmark_bd, _pair_forces, _pse (issue #3 default table), _lubrication, _dpstokes,
-#               _seasd (issue #7: SEASD and SEASD-nf steps, 20 timed steps per size)
+#               _se_fts (issue #5), _seasd (issue #7: SEASD and SEASD-nf steps, 20 timed steps per size)
 #   sweeps:     the PSE volume-fraction, tolerance and splitting sweeps of issue #3, a SEASD shear run
 #               (issue #7) and the microroller example at 2^20 particles (issue #4)
 set -uo pipefail
@@ -33,6 +33,8 @@ if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
   for b in benchmark_pse:120 benchmark_dpstokes:120 benchmark_lubrication:90 benchmark_bd:40 benchmark_pair_forces:30; do
     [ -x "$build/examples/${b%%:*}" ] && timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/benchmarks.json"
   done
+  [ -x "$build/examples/benchmark_se_fts" ] && timeout 120 "$build/examples/benchmark_se_fts" --max-n 1000000 --reps 3 \
+    --max-reference-n 30000 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
   [ -x "$build/examples/benchmark_seasd" ] && timeout 150 "$build/examples/benchmark_seasd" --steps 20 --max-seconds 40 \
     --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
 fi
