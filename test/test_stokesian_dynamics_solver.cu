@@ -1,10 +1,13 @@
 // StokesianDynamicsSolver (SEASD Eqs. (53)-(59)): the nested GMRES solution of the SD mobility
 // problem against dense direct solves in double of the same resistance model, and the two-body
 // exactness of SD (𝔐⁻¹ + R^nf = R^exact for two spheres in free space); the pressure moments by the
-// ordering rule (SEASD Sec. 2.3) likewise; SEASD-nf's Table 1 fits.
+// ordering rule (SEASD Sec. 2.3) likewise; both inner preconditioners (block-Jacobi and the paper's
+// IC0 after RCM, Sec. 4.1) giving the same solution, with their iterations and timings; SEASD-nf's
+// Table 1 fits.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -19,6 +22,7 @@
 #include "core/Box.h"
 #include "core/ParticleData.h"
 #include "core/System.h"
+#include "io/InitialConfigurations.h"
 #include "utils/Error.h"
 #include "utils/SymmetricTraceless.h"
 #include "ErrorTesting.h"
@@ -618,6 +622,145 @@ TEST(StokesianDynamicsSolver, RejectsPressureMomentsWithoutThePressureCapability
             std::string::npos);
   // Without the request it solves as before.
   EXPECT_NO_THROW(solver.solve(incompressible, near, 1, F, T, {}, U, W, S));
+}
+
+// ---- The inner preconditioner: block-Jacobi or IC0 after RCM (SEASD Sec. 4.1) -------------------
+
+namespace {
+
+StokesianDynamicsSolver::Parameters withInnerPreconditioner(StokesianDynamicsSolver::Parameters sp,
+                                                           StokesianDynamicsSolver::InnerPreconditioner inner) {
+  sp.innerPreconditioner = inner;
+  return sp;
+}
+const char* innerName(StokesianDynamicsSolver::InnerPreconditioner inner) {
+  return inner == StokesianDynamicsSolver::InnerPreconditioner::blockJacobi ? "block-Jacobi" : "IC0         ";
+}
+// Wall time of solve() (with its set-up: IC0's factorisation on the host, the solver's buffers).
+double millisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+constexpr StokesianDynamicsSolver::InnerPreconditioner innerPreconditioners[2] = {
+    StokesianDynamicsSolver::InnerPreconditioner::blockJacobi, StokesianDynamicsSolver::InnerPreconditioner::incompleteCholesky};
+
+}  // namespace
+
+// The dense-reference problems (free space: 16 spheres on the jittered lattice, DenseGrandMobility;
+// periodic: the sheared bidisperse N = 30 suspension with Spectral Ewald) solved with either inner
+// preconditioner: the same solution (to the tolerance, and each against the dense direct solve),
+// and IC0 needs no more inner iterations than block-Jacobi. Plain IC0 exists here (no shift).
+TEST(StokesianDynamicsSolver, IncompleteCholeskyInnerSolvesGiveTheBlockJacobiSolution) {
+  System system{System::Parameters{3, 0, "warning"}};
+  StokesianDynamicsSolver::Parameters sp;
+  sp.tolerance = doublePrecision ? 1e-8 : 1e-4;
+  {
+    const double eta = 1.1;
+    const int n = 16;
+    ParticleData particles(system, n);
+    jitteredLattice(particles, 29);
+    NearFieldResistance near(particles);
+    near.assemble(Box::periodic(300), eta);
+    const Problem pr = randomProblem(n, 31);
+    const DenseSolution want = solveDense(
+        stokesian::testing::denseFreeSpaceMobility(particles, eta).inverse() + stokesian::testing::denseNearField(near),
+        pr.forcing6, pr.strain);
+    Solved sd[2];
+    for (int k = 0; k < 2; ++k) {
+      DenseGrandMobility far(particles, eta);
+      const auto start = std::chrono::steady_clock::now();
+      sd[k] = solveSD(particles, far, near, eta, pr, withInnerPreconditioner(sp, innerPreconditioners[k]));
+      std::printf("[ SD       ] free space N = %d, inner %s: outer %d, inner %d (%d solves), lambda_IC %g, %.1f ms | U "
+                  "error %.1e, S error %.1e\n",
+                  n, innerName(innerPreconditioners[k]), sd[k].result.outerIterations, sd[k].result.innerIterations,
+                  sd[k].result.innerSolves, sd[k].result.incompleteCholeskyShift, millisecondsSince(start),
+                  relative(sd[k].x, want.x), relative(sd[k].S, want.S));
+      EXPECT_LT(relative(sd[k].x, want.x), 100 * sp.tolerance);
+      EXPECT_LT(relative(sd[k].S, want.S), 100 * sp.tolerance);
+    }
+    EXPECT_LT(relative(sd[1].x, sd[0].x), 100 * sp.tolerance);
+    EXPECT_LT(relative(sd[1].S, sd[0].S), 100 * sp.tolerance);
+    EXPECT_LE(sd[1].result.innerIterations, sd[0].result.innerIterations);
+    EXPECT_EQ(sd[1].result.incompleteCholeskyShift, 0);
+  }
+  {
+    const int n = 30;
+    ShearedSuspension s(system, n, /*L=*/16, /*strain=*/0.3, /*largeRadius=*/1.5, /*seed=*/4, /*pressure=*/false);
+    const std::vector<double> Md = s.ewald.dense(s.x, s.a);
+    Eigen::MatrixXd M(11 * n, 11 * n);
+    for (int r = 0; r < 11 * n; ++r)
+      for (int c = 0; c < 11 * n; ++c) M(r, c) = Md[std::size_t(r) * 11 * n + c];
+    const Problem pr = randomProblem(n, 21);
+    const DenseSolution want = solveDense(M.inverse() + stokesian::testing::denseNearField(s.near), pr.forcing6, pr.strain);
+    const double bound = 100 * std::max(s.farParameters.tolerance, sp.tolerance);
+    Solved sd[2];
+    for (int k = 0; k < 2; ++k) {
+      const auto start = std::chrono::steady_clock::now();
+      sd[k] = solveSD(s.particles, s.far, s.near, s.eta, pr, withInnerPreconditioner(sp, innerPreconditioners[k]));
+      std::printf("[ SD       ] periodic sheared N = %d, inner %s: outer %d, inner %d (%d solves), lambda_IC %g, %.1f ms | "
+                  "U error %.1e, S error %.1e\n",
+                  n, innerName(innerPreconditioners[k]), sd[k].result.outerIterations, sd[k].result.innerIterations,
+                  sd[k].result.innerSolves, sd[k].result.incompleteCholeskyShift, millisecondsSince(start),
+                  relative(sd[k].x, want.x), relative(sd[k].S, want.S));
+      EXPECT_LT(relative(sd[k].x, want.x), bound);
+      EXPECT_LT(relative(sd[k].S, want.S), bound);
+    }
+    EXPECT_LT(relative(sd[1].x, sd[0].x), 100 * sp.tolerance);
+    EXPECT_LT(relative(sd[1].S, sd[0].S), 100 * sp.tolerance);
+    EXPECT_LE(sd[1].result.innerIterations, sd[0].result.innerIterations);
+  }
+  sp.innerPreconditioner = StokesianDynamicsSolver::InnerPreconditioner::incompleteCholesky;
+  ParticleData particles(system, 2);
+  sp.incompleteCholeskyShift = 0;
+  EXPECT_NE(stokesian::testing::messageOf([&] { StokesianDynamicsSolver(particles, sp); }).find("incompleteCholeskyShift"),
+            std::string::npos);
+}
+
+// 100 hard spheres at φ = 0.4 in a periodic box (randomHardSpheres, gaps >= 1% of a), Spectral
+// Ewald far field: both inner preconditioners at the production tolerance 1e-3 and a tight one,
+// timed (CPU wall time of solve(), IC0's host factorisation included). The solutions agree to the
+// tolerance; IC0 needs fewer inner iterations.
+TEST(StokesianDynamicsSolver, IncompleteCholeskyAtHighVolumeFraction) {
+  System system{System::Parameters{3, 0, "warning"}};
+  const int n = 100;
+  const double phi = 0.4, eta = 1;
+  const Box box = Box::periodic(real(std::cbrt(n * 4 * pi / 3 / phi)));
+  ParticleData particles(system, n);
+  const std::vector<real> radii(n, real(1));
+  // Centre distances >= 2.02 a: float's 1e-4 inner tolerance is out of block-Jacobi's reach for
+  // gaps near the tables' minimum (R̃'s condition number ~ 1/ξ; IC0 still converges there).
+  particles.setPositions(randomHardSpheres(box, radii, 3, 20, 1.01));
+  particles.setRadii(radii);
+  NearFieldResistance near(particles);
+  near.assemble(box, eta);
+  SpectralEwaldFTS::Parameters ep;
+  ep.tolerance = doublePrecision ? 1e-6 : 1e-4;
+  SpectralEwaldFTS far(ep);
+  far.setConfiguration(particles, box, eta);
+  const Problem pr = randomProblem(n, 41);
+  for (double tolerance : {1e-3, doublePrecision ? 1e-6 : 1e-4}) {
+    StokesianDynamicsSolver::Parameters sp;
+    sp.tolerance = tolerance;
+    // Block-Jacobi's inner GMRES stagnates with the default GMRES(30) and 500 iterations here.
+    sp.restart = 100;
+    sp.maxInnerIterations = 20000;
+    Solved sd[2];
+    for (int k = 0; k < 2; ++k) {
+      const auto start = std::chrono::steady_clock::now();
+      sd[k] = solveSD(particles, far, near, eta, pr, withInnerPreconditioner(sp, innerPreconditioners[k]));
+      const double milliseconds = millisecondsSince(start);
+      std::printf("[ SD       ] phi = %.2f N = %d tolerance %.0e, inner %s: outer %d, inner %d (%d solves, %.1f per solve), "
+                  "lambda_IC %g, %.1f ms\n",
+                  phi, n, tolerance, innerName(innerPreconditioners[k]), sd[k].result.outerIterations,
+                  sd[k].result.innerIterations, sd[k].result.innerSolves,
+                  double(sd[k].result.innerIterations) / sd[k].result.innerSolves, sd[k].result.incompleteCholeskyShift,
+                  milliseconds);
+    }
+    const double difference = relative(sd[1].x, sd[0].x), differenceS = relative(sd[1].S, sd[0].S);
+    std::printf("[ SD       ]   IC0 vs block-Jacobi: U difference %.1e, S difference %.1e\n", difference, differenceS);
+    EXPECT_LT(difference, 100 * tolerance);
+    EXPECT_LT(differenceS, 100 * tolerance);
+    EXPECT_LT(sd[1].result.innerIterations, sd[0].result.innerIterations);
+  }
 }
 
 // SEASD-nf's Table 1 fits (λ = 2, y₂ = 0.5) at φ = 0.45 and 0.2 against the values the reading

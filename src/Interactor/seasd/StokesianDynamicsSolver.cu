@@ -9,9 +9,11 @@
 #include "core/ParticleData.h"
 #include "core/System.h"
 #include "utils/Algorithms.h"
+#include "utils/BlockIncompleteCholesky.h"
 #include "utils/Error.h"
 #include "utils/GMRES.h"
 #include "utils/Launch.h"
+#include "utils/Log.h"
 
 namespace stokesian {
 
@@ -253,12 +255,22 @@ StokesianDynamicsSolver::StokesianDynamicsSolver(ParticleData& particles, const 
   require(p.restart >= 1, "StokesianDynamicsSolver: restart must be >= 1, got ", p.restart);
   require(p.maxIterations >= 1 && p.maxInnerIterations >= 1, "StokesianDynamicsSolver: iteration limits must be >= 1, got ",
           p.maxIterations, " and ", p.maxInnerIterations);
+  require(p.innerPreconditioner == InnerPreconditioner::blockJacobi ||
+              p.innerPreconditioner == InnerPreconditioner::incompleteCholesky,
+          "StokesianDynamicsSolver: unknown innerPreconditioner ", int(p.innerPreconditioner));
+  if (p.innerPreconditioner == InnerPreconditioner::incompleteCholesky) {
+    require(p.incompleteCholeskyShift > 0 && p.incompleteCholeskyShift <= 1e3,
+            "StokesianDynamicsSolver: incompleteCholeskyShift must be in (0, 1e3], got ", p.incompleteCholeskyShift);
+    BlockIncompleteCholesky::Parameters ic;
+    ic.firstShift = p.incompleteCholeskyShift;
+    incompleteCholesky_ = std::make_unique<BlockIncompleteCholesky>(ic, particles.system().stream());
+  }
 }
 
 StokesianDynamicsSolver::~StokesianDynamicsSolver() = default;
 StokesianDynamicsSolver::StokesianDynamicsSolver(StokesianDynamicsSolver&&) noexcept = default;
 
-void StokesianDynamicsSolver::prepare(const NearFieldResistance& nearField, double viscosity) {
+void StokesianDynamicsSolver::prepare(const NearFieldResistance& nearField, double viscosity, Result& result) {
   ParticleData& p = *particles_;
   const int n = p.size();
   const Stream& stream = p.system().stream();
@@ -292,6 +304,23 @@ void StokesianDynamicsSolver::prepare(const NearFieldResistance& nearField, doub
     require(false, "StokesianDynamicsSolver: the ", kind == 1 ? "near-field block R^nf_ii + lambda I" : "preconditioner block",
             " of particle ", p.ids().toHost()[i], " is singular (lambda = ", lambda_, ")");
   }
+  if (incompleteCholesky_) {
+    // The factor of this configuration's R̃ = R^nf_FU + λI (its block rows are the storage order).
+    const lubrication::NearFieldMatrixView m = nearField.view();
+    const BlockSparseMatrix6View fu{n, m.rowStart, m.column, m.fu};
+    try {
+      result.incompleteCholeskyShift = incompleteCholesky_->factorize(fu, lambda_).shift;
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(detail::concat("StokesianDynamicsSolver: R^nf_FU + lambda I (lambda = ", lambda_,
+                                           "; block row = particle storage index): ", e.what()));
+    } catch (const ConvergenceError& e) {
+      throw ConvergenceError(detail::concat("StokesianDynamicsSolver: R^nf_FU + lambda I (lambda = ", lambda_,
+                                            "; block row = particle storage index): ", e.what()));
+    }
+    if (result.incompleteCholeskyShift > 0)
+      log(LogLevel::Debug, "StokesianDynamicsSolver: IC0 of R^nf_FU + lambda I broke down; factorised with lambda_IC = ",
+          result.incompleteCholeskyShift);
+  }
 }
 
 void StokesianDynamicsSolver::solveNearField(const NearFieldResistance& nearField, const real* b, real* x,
@@ -303,10 +332,19 @@ void StokesianDynamicsSolver::solveNearField(const NearFieldResistance& nearFiel
     nearField.apply(uw_.data(), nullptr, ft_.data(), nullptr);
     parallelFor(n, InterleavedToSegments{ft_.data(), in, 1.0, lambda_, out, n}, stream);
   };
-  const FlexibleGMRES::Operator jacobi = [&, n](const real* in, real* out) {
-    parallelFor(n, BlockDiagonalApply{nearDiagonalInverse_.data(), nullptr, in, out, n}, stream);
-  };
-  const FlexibleGMRES::Result r = inner_->solve(matvec, jacobi, b, x);
+  FlexibleGMRES::Operator preconditioner;
+  if (incompleteCholesky_)
+    // uw_ and ft_ are free here: the matvec, which also uses them, runs after the preconditioner.
+    preconditioner = [&, n](const real* in, real* out) {
+      parallelFor(n, SegmentsToInterleaved{in, uw_.data(), n}, stream);
+      incompleteCholesky_->apply(uw_.data(), ft_.data());
+      parallelFor(n, InterleavedToSegments{ft_.data(), nullptr, 1.0, 0.0, out, n}, stream);
+    };
+  else
+    preconditioner = [&, n](const real* in, real* out) {
+      parallelFor(n, BlockDiagonalApply{nearDiagonalInverse_.data(), nullptr, in, out, n}, stream);
+    };
+  const FlexibleGMRES::Result r = inner_->solve(matvec, preconditioner, b, x);
   result.innerIterations += r.iterations;
   result.innerSolves += 1;
 }
@@ -328,8 +366,8 @@ StokesianDynamicsSolver::Result StokesianDynamicsSolver::solve(GrandMobility& fa
   require(!pressureMoment || farField.hasPressure(), "StokesianDynamicsSolver: pressure moments requested, but the far field ",
           farField.name(), " has none (GrandMobility::hasPressure() is false; SpectralEwaldFTS needs Parameters::pressure)");
   const Stream& stream = p.system().stream();
-  prepare(nearField, viscosity);
   Result result;
+  prepare(nearField, viscosity, result);
 
   // G = F^P - R^nf_FE x_E, and R^nf_SE x_E for the stresslet at the end.
   parallelFor(n, UniformStrain{strainRate[0], strainRate[1], strainRate[2], strainRate[3], strainRate[4], xE_.data()},

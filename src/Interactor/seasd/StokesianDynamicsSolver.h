@@ -19,9 +19,21 @@
 // [derived: the paper's (57)-(58) with F^{H,ff} = -F^ff, F̃^{H,ff} = -F̂, F̃^P = G]. Then
 //     x = R̃⁻¹(G - F̂),   S = S^ff + R^nf_SU x + R^nf_SE x_E   (the total stresslet).
 // Solution (Sec. 4.1): outer flexible GMRES (utils/GMRES.h) on 𝔐̃, each application of 𝔐̃ one 𝔐
-// product and one inner solve with R̃ (GMRES, block-Jacobi preconditioned: the 6x6 diagonal blocks
-// of R̃ inverted; the paper uses IC0 after reverse Cuthill–McKee ordering, [74] — not done here);
-// two more inner solves (R̃⁻¹G, and x at the end) and one more 𝔐 product (the right-hand side).
+// product and one inner solve with R̃ (GMRES, right-preconditioned by Parameters::innerPreconditioner:
+// blockJacobi, the 6x6 diagonal blocks of R̃ inverted; or incompleteCholesky, the paper's choice,
+// block IC0 of R̃ after reverse Cuthill–McKee ordering [74], utils/BlockIncompleteCholesky.h,
+// factorised once per solve() (RCM and levels on the host from R̃'s pattern, the numbers on the
+// device) and applied by level-scheduled triangular solves); two more inner solves (R̃⁻¹G, and x
+// at the end) and one more 𝔐 product (the right-hand side).
+// IC0 breakdown (Sec. 4.1: IC0 may break down for strongly anisotropic structure, even after RCM;
+// the paper's cures are a larger λ or an IC0 threshold λ_IC): plain IC0 of R̃ is tried first; at a
+// non-positive pivot the factor is rebuilt for
+//     R̃ + λ_IC blockdiag(R̃)     (R̃'s 6x6 diagonal blocks scaled by 1 + λ_IC),
+// λ_IC = incompleteCholeskyShift, then 4, 16, ... times it up to 1e3 (BlockIncompleteCholesky's
+// firstShift, shiftGrowth, maxShift); Result::incompleteCholeskyShift reports the λ_IC used. λ_IC
+// → ∞ tends to block-Jacobi; λ itself is left alone (it would change the outer problem). A
+// breakdown beyond that (or an R̃_ii that is not positive definite) throws (ConvergenceError or
+// InvalidArgument naming the block row, i.e. the particle's storage index, and the pivot).
 // The inner tolerance is a tenth of the outer one, since 𝔐̃ is applied inexactly.
 // λ = 6πη a_ref (the paper's choice, [62]), a_ref the smallest radius unless given.
 // Outer preconditioner (Sec. 4.2, Eq. (59)): 𝔐̃ approximated block-diagonally, R̃ by its 6x6
@@ -63,9 +75,21 @@ class GrandMobility;
 class NearFieldResistance;
 class ParticleData;
 class FlexibleGMRES;
+class BlockIncompleteCholesky;
 
 class StokesianDynamicsSolver {
  public:
+  enum class InnerPreconditioner {
+    blockJacobi,         // (R̃_ii)⁻¹ per sphere
+    incompleteCholesky,  // block IC0 of R̃ in RCM order (SEASD Sec. 4.1)
+  };
+  // The default: IC0 on the CPU backend, where it was measured faster overall (2-4x fewer inner
+  // iterations; solve() as fast at N = 16-30, 2-13% faster at N = 100-1000 and φ = 0.4, where the
+  // far field takes most of the time); block-Jacobi on CUDA until IC0 is measured there: IC0's
+  // level-scheduled triangular solves are 2 x 50-400 kernels per application for N = 100-3000
+  // (utils/BlockIncompleteCholesky.h), block-Jacobi's one kernel.
+  static constexpr InnerPreconditioner defaultInnerPreconditioner =
+      backendIsCuda ? InnerPreconditioner::blockJacobi : InnerPreconditioner::incompleteCholesky;
   struct Parameters {
     double tolerance = 1e-3;      // outer relative residual (the paper's production value)
     double innerTolerance = 0;    // of the near-field solves; 0: tolerance / 10
@@ -74,6 +98,8 @@ class StokesianDynamicsSolver {
     int maxIterations = 500;      // outer, over all restarts
     int maxInnerIterations = 500; // per inner solve
     bool preconditioned = true;   // the block-diagonal preconditioner of Eq. (59)
+    InnerPreconditioner innerPreconditioner = defaultInnerPreconditioner;  // of the R̃ solves
+    double incompleteCholeskyShift = 1e-3;  // λ_IC of the first retry after an IC0 breakdown (> 0)
   };
   using StrainRate = std::array<double, 5>;  // E∞ as a 5-vector (utils/SymmetricTraceless.h)
   struct Result {
@@ -81,6 +107,7 @@ class StokesianDynamicsSolver {
     int innerIterations = 0;      // of all near-field solves together
     int innerSolves = 0;
     double relativeResidual = 0;  // of the outer solve (true residual)
+    double incompleteCholeskyShift = 0;  // λ_IC of the IC0 factor used (0: plain IC0, or block-Jacobi)
   };
 
   StokesianDynamicsSolver(ParticleData& particles, const Parameters& parameters);
@@ -101,7 +128,8 @@ class StokesianDynamicsSolver {
   const Parameters& parameters() const { return parameters_; }
 
  private:
-  void prepare(const NearFieldResistance& nearField, double viscosity);
+  // Per solve: λ, the Krylov solvers and buffers, the diagonal blocks, the IC0 factor when selected.
+  void prepare(const NearFieldResistance& nearField, double viscosity, Result& result);
   // x = R̃⁻¹ b on 6N-vectors in segment layout [F | T] (device reals).
   void solveNearField(const NearFieldResistance& nearField, const real* b, real* x, Result& result);
 
@@ -109,6 +137,7 @@ class StokesianDynamicsSolver {
   Parameters parameters_;
   double lambda_ = 0;
   std::unique_ptr<FlexibleGMRES> outer_, inner_;
+  std::unique_ptr<BlockIncompleteCholesky> incompleteCholesky_;  // when selected
   DeviceBuffer<double> nearDiagonalInverse_;   // 36 N: (R̃_ii)⁻¹, row-major
   DeviceBuffer<double> outerBlockInverse_;     // 36 N + N: the 6x6 and stresslet parts of Eq. (59)
   DeviceBuffer<double> uw_, ft_, se_, xE_;     // NearFieldResistance's interleaved double vectors
