@@ -37,6 +37,8 @@ if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
     --max-reference-n 30000 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
   [ -x "$build/examples/benchmark_seasd" ] && timeout 150 "$build/examples/benchmark_seasd" --steps 20 --max-seconds 40 \
     --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
+  [ -x "$build/examples/benchmark_seasd" ] && timeout 60 "$build/examples/benchmark_seasd" --min-n 1000 --max-n 10000 \
+    --steps 10 --model full --inner ic0 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
 fi
 pse=$build/examples/benchmark_pse
 if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
