@@ -25,7 +25,9 @@
 #include "utils/Launch.h"
 #include "utils/Philox.h"
 #include "utils/Timer.h"
+#include "ResistanceTesting.h"
 #include "ErrorTesting.h"
+#include "ResistanceTesting.h"
 
 using namespace stokesian;
 using stokesian::testing::messageOf;
@@ -63,20 +65,14 @@ void placePolydisperse(ParticleData& particles, unsigned seed) {
 
 // 𝔐 of FreeSpaceFTSMobility in double, rows and columns in the segment layout of GrandMobility.h.
 Eigen::MatrixXd denseSegmentMobility(ParticleData& particles, double eta) {
-  const std::vector<Real3> x = particles.positions().toHost();
-  const std::vector<real> a = particles.radii().toHost();
-  std::vector<Double3> p;
-  for (const Real3& r : x) p.push_back({double(r.x), double(r.y), double(r.z)});
-  const FreeSpaceFTSMobility M(p, std::vector<double>(a.begin(), a.end()), eta);
-  const std::vector<double> interleaved = M.dense();
-  const int n = int(x.size()), size = 11 * n;
+  const Eigen::MatrixXd interleaved = stokesian::testing::denseFreeSpaceMobility(particles, eta);
+  const int n = particles.size(), size = 11 * n;
   const auto segmentIndex = [n](int i, int c) { return c < 3 ? 3 * i + c : c < 6 ? 3 * n + 3 * i + c - 3 : 6 * n + 5 * i + c - 6; };
   Eigen::MatrixXd out(size, size);
   for (int i = 0; i < n; ++i)
     for (int p = 0; p < 11; ++p)
       for (int j = 0; j < n; ++j)
-        for (int q = 0; q < 11; ++q)
-          out(segmentIndex(i, p), segmentIndex(j, q)) = interleaved[std::size_t(11 * i + p) * size + 11 * j + q];
+        for (int q = 0; q < 11; ++q) out(segmentIndex(i, p), segmentIndex(j, q)) = interleaved(11 * i + p, 11 * j + q);
   return out;
 }
 

@@ -31,7 +31,10 @@ TEST(System, ReadsTypedOptionsAndLeavesDefaults) {
   EXPECT_EQ(s.option("--geometry", "wall", {"wall", "slit"}), "slit");
   EXPECT_EQ(s.option("--absent", "fallback"), "fallback");
   EXPECT_EQ(s.option("--absent", 3), 3);
+  EXPECT_EQ(s.option("--absent", std::vector<double>{0.5}), std::vector<double>{0.5});
   EXPECT_NO_THROW(s.requireOnlyOptions({"--steps", "--dt", "--geometry"}));
+  const System lists = systemWith({"--phi", "0.1,0.45,1e-3"});
+  EXPECT_EQ(lists.option("--phi", std::vector<double>{}), (std::vector<double>{0.1, 0.45, 1e-3}));
 }
 
 TEST(System, RejectsBadValuesNamingThem) {
@@ -41,4 +44,6 @@ TEST(System, RejectsBadValuesNamingThem) {
   EXPECT_NE(choice.find("'slab'"), std::string::npos) << choice;
   EXPECT_NE(choice.find("wall, slit"), std::string::npos) << choice;
   EXPECT_NE(messageOf([&] { s.requireOnlyOptions({"--steps", "--geometry"}); }).find("--tpyo"), std::string::npos);
+  const System lists = systemWith({"--phi", "0.1,x2"});
+  EXPECT_NE(messageOf([&] { (void)lists.option("--phi", std::vector<double>{}); }).find("\"x2\""), std::string::npos);
 }

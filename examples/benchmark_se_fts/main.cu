@@ -20,7 +20,6 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -28,13 +27,6 @@ using namespace stokesian;
 
 namespace {
 
-std::vector<double> parseList(const std::string& s) {
-  std::vector<double> v;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) v.push_back(std::stod(item));
-  return v;
-}
 
 // e∞,r of Eq. (78) over the 11-vectors [U Ω E] of each sphere (segment layout).
 double maxRelativeError(const std::vector<real>& got, const std::vector<real>& want, int n) {
@@ -57,8 +49,8 @@ int main(int argc, char** argv) {
   System system(argc, argv);
   system.requireOnlyOptions({"--min-n", "--max-n", "--phi", "--tolerance", "--reps", "--max-reference-n"});
   const long minN = system.option("--min-n", 1000L), maxN = system.option("--max-n", 100000L);
-  const std::vector<double> phis = parseList(system.option("--phi", std::string("0.1,0.45")));
-  const std::vector<double> tolerances = parseList(system.option("--tolerance", std::string("1e-3,1e-4")));
+  const std::vector<double> phis = system.option("--phi", std::vector<double>{0.1, 0.45});
+  const std::vector<double> tolerances = system.option("--tolerance", std::vector<double>{1e-3, 1e-4});
   const int reps = system.option("--reps", 5);
   const long maxReferenceN = system.option("--max-reference-n", 10000L);
   require(reps > 0, "benchmark_se_fts: --reps must be positive, got ", reps);

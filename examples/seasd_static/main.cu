@@ -24,7 +24,6 @@
 #include <memory>
 #include <cstdio>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -36,13 +35,6 @@ using namespace stokesian;
 
 namespace {
 
-std::vector<double> parseList(const std::string& s) {
-  std::vector<double> v;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) v.push_back(std::stod(item));
-  return v;
-}
 
 // Mean and standard error over configurations.
 struct Average {
@@ -79,7 +71,7 @@ int main(int argc, char** argv) {
   System system(argc, argv);
   system.requireOnlyOptions({"--particles", "--phi", "--size-ratio", "--large-fraction", "--configurations", "--tolerance"});
   const int n = system.option("--particles", 200);
-  const std::vector<double> phis = parseList(system.option("--phi", std::string("0.1,0.2,0.3,0.4,0.5")));
+  const std::vector<double> phis = system.option("--phi", std::vector<double>{0.1, 0.2, 0.3, 0.4, 0.5});
   const double lambda = system.option("--size-ratio", 1.0);
   const double y2 = system.option("--large-fraction", 0.0);
   const int configurations = system.option("--configurations", 10);

@@ -3,6 +3,8 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <sstream>
+#include <string>
 
 #include "utils/Backend.h"
 #include "utils/Error.h"
@@ -75,6 +77,27 @@ std::string System::option(const std::string& name, const std::string& fallback)
   const std::string* text = optionText(unusedArguments_, name);
   return text ? *text : fallback;
 }
+std::vector<double> System::option(const std::string& name, const std::vector<double>& fallback) const {
+  const std::string* text = optionText(unusedArguments_, name);
+  if (!text) return fallback;
+  std::vector<double> values;
+  std::stringstream in(*text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    require(used > 0 && used == item.size(), "option ", name, ": entry \"", item, "\" of \"", *text, "\" is not a number");
+    values.push_back(v);
+  }
+  require(!values.empty(), "option ", name, ": empty list");
+  return values;
+}
+
 std::string System::option(const std::string& name, const std::string& fallback,
                            const std::vector<std::string>& choices) const {
   const std::string value = option(name, fallback);

@@ -37,6 +37,8 @@ class System {
   long option(const std::string& name, long fallback) const;
   double option(const std::string& name, double fallback) const;
   std::string option(const std::string& name, const std::string& fallback) const;
+  // A comma-separated list of numbers, "--phi 0.1,0.2" (InvalidArgument naming a bad entry).
+  std::vector<double> option(const std::string& name, const std::vector<double>& fallback) const;
   // One of `choices` (InvalidArgument naming the value and the choices otherwise).
   std::string option(const std::string& name, const std::string& fallback, const std::vector<std::string>& choices) const;
   // Throws InvalidArgument naming the first argument that is not "--name value" with a name in
