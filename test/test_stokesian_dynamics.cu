@@ -300,4 +300,11 @@ TEST(StokesianDynamics, RejectsBadInput) {
   p.midpointDivisor = 1;
   EXPECT_NE(stokesian::testing::messageOf([&] { StokesianDynamics(particles, nullptr, p); }).find("null far field"),
             std::string::npos);
+  p.excludedVolume = -1e-3;
+  EXPECT_NE(stokesian::testing::messageOf([&] { StokesianDynamics(particles, far, p); }).find("excludedVolume = -0.001"),
+            std::string::npos);
+  p.excludedVolume = 0;
+  p.meanFieldVolumeFraction = -0.2;
+  EXPECT_NE(stokesian::testing::messageOf([&] { StokesianDynamics(particles, far, p); }).find("meanFieldVolumeFraction = -0.2"),
+            std::string::npos);
 }

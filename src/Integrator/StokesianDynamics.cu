@@ -112,8 +112,12 @@ StokesianDynamics::StokesianDynamics(ParticleData& particles, std::shared_ptr<Gr
       nearBrownian_(particles),
       farBrownian_(particles, parameters.brownianFarField) {
   require(farField_ != nullptr, "StokesianDynamics: null far field");
-  require(parameters.midpointDivisor >= 1,
-          detail::concat("StokesianDynamics: midpointDivisor = ", parameters.midpointDivisor, " (must be >= 1)"));
+  require(parameters.midpointDivisor >= 1, "StokesianDynamics: midpointDivisor = ", parameters.midpointDivisor,
+          " (must be >= 1)");
+  require(parameters.excludedVolume >= 0, "StokesianDynamics: excludedVolume = ", parameters.excludedVolume,
+          " (delta of Eq. (89), must be >= 0)");
+  require(parameters.meanFieldVolumeFraction >= 0, "StokesianDynamics: meanFieldVolumeFraction = ",
+          parameters.meanFieldVolumeFraction, " (must be >= 0; 0 takes that of the box)");
   if (parameters.brownian == BrownianModel::meanField)
     meanFieldFarField_ = std::make_unique<MeanFieldGrandMobility>(
         particles, parameters.meanField.empty() ? seasd::bidisperseTable1Species(particles.minRadius())
