@@ -55,7 +55,7 @@ ArrayResult simpleCubicArray(double c) {
   const double F = 1;
   DeviceBuffer<Real3> force(std::vector<Real3>{{0, 0, real(F)}}), torque(std::vector<Real3>{{0, 0, 0}}), U, W;
   DeviceBuffer<real> S;
-  solver.solve(far, near, eta, force, torque, {}, U, W, S);
+  solver.solve(far, near, eta, force, torque, {}, 0, U, W, S);
   const double u0 = F / (6 * pi * eta * a);
   ArrayResult r;
   r.velocityRatio = U.toHost()[0].z / u0;
@@ -63,7 +63,7 @@ ArrayResult simpleCubicArray(double c) {
   // Pure shear E∞ = γ̇/2 (xy + yx): 5-vector γ̇/√2 on e3; S^H_xy = −S_lib,e3/√2.
   const double shear = 1;
   DeviceBuffer<Real3> none(std::vector<Real3>{{0, 0, 0}});
-  solver.solve(far, near, eta, none, torque, {0, 0, shear / std::sqrt(2.0), 0, 0}, U, W, S);
+  solver.solve(far, near, eta, none, torque, {0, 0, shear / std::sqrt(2.0), 0, 0}, 0, U, W, S);
   r.stressletRatio = (-S.toHost()[2] / std::sqrt(2.0)) / (20.0 / 3 * pi * eta * a * a * a * shear / 2);
   return r;
 }

@@ -97,7 +97,7 @@ Solved solveSD(ParticleData& particles, GrandMobility& far, const NearFieldResis
   DeviceBuffer<Real3> F(pr.force), T(pr.torque), U, W;
   DeviceBuffer<real> S, Sp;
   Solved out;
-  out.result = solver.solve(far, near, eta, F, T, pr.strain, U, W, S, withPressure ? &Sp : nullptr);
+  out.result = solver.solve(far, near, eta, F, T, pr.strain, 0, U, W, S, withPressure ? &Sp : nullptr);
   const std::vector<Real3> u = U.toHost(), w = W.toHost();
   const std::vector<real> s = S.toHost();
   const int n = particles.size();
@@ -254,6 +254,29 @@ struct ShearedSuspension {
 
 double relative(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() / b.norm(); }
 
+// Two spheres of radii 1 and 2 at s = 2r/(a1 + a2) along an oblique direction, in a box large enough
+// to be free space for the near field (only the pair within s < 4 matters), with R^nf and R^exact
+// (subtractFarField = false) assembled.
+struct TwoSpheresAtGap {
+  ParticleData particles;
+  NearFieldResistance near, exact;
+  TwoSpheresAtGap(System& system, double s, double eta)
+      : particles(system, 2), near(particles, parameters(true)), exact(particles, parameters(false)) {
+    const double a1 = 1, a2 = 2, r = s * (a1 + a2) / 2;
+    const Double3 d{0.48, -0.6, 0.64};  // unit
+    particles.setPositions({{0, 0, 0}, {real(r * d.x), real(r * d.y), real(r * d.z)}});
+    particles.setRadii(std::vector<real>{real(a1), real(a2)});
+    const Box box = Box::periodic(200);
+    near.assemble(box, eta);
+    exact.assemble(box, eta);
+  }
+  static NearFieldResistance::Parameters parameters(bool subtractFarField) {
+    NearFieldResistance::Parameters p;
+    p.subtractFarField = subtractFarField;
+    return p;
+  }
+};
+
 }  // namespace
 
 // Two spheres (λ = 2) in free space, in lubrication range: 𝔐 = M^ff_2body exactly, so SD's
@@ -263,18 +286,9 @@ TEST(StokesianDynamicsSolver, TwoSpheresRecoverTheExactTwoBodyResistance) {
   System system{System::Parameters{3, 0, "warning"}};
   const double eta = 0.8;
   for (double s : {2.02, 2.5, 3.5}) {
-    ParticleData particles(system, 2);
-    const double a1 = 1, a2 = 2, r = s * (a1 + a2) / 2;
-    const Double3 d{0.48, -0.6, 0.64};  // unit
-    particles.setPositions({{0, 0, 0}, {real(r * d.x), real(r * d.y), real(r * d.z)}});
-    particles.setRadii(std::vector<real>{real(a1), real(a2)});
-    const Box box = Box::periodic(200);  // only the pair within s < 4 matters
-    NearFieldResistance::Parameters np;
-    NearFieldResistance near(particles, np);
-    near.assemble(box, eta);
-    np.subtractFarField = false;
-    NearFieldResistance exact(particles, np);
-    exact.assemble(box, eta);
+    TwoSpheresAtGap pair(system, s, eta);
+    ParticleData& particles = pair.particles;
+    const NearFieldResistance &near = pair.near, &exact = pair.exact;
     const Problem pr = randomProblem(2, 5);
     StokesianDynamicsSolver::Parameters sp;
     sp.tolerance = doublePrecision ? 1e-9 : 1e-4;
@@ -390,9 +404,9 @@ TEST(StokesianDynamicsSolver, RejectsBadInput) {
   StokesianDynamicsSolver solver(particles, StokesianDynamicsSolver::Parameters{});
   DeviceBuffer<Real3> F(std::vector<Real3>(3)), T(std::vector<Real3>(2)), U, W;
   DeviceBuffer<real> S;
-  EXPECT_THROW(solver.solve(far, near, 1, F, T, {}, U, W, S), InvalidArgument);  // 3 forces for 2 spheres
+  EXPECT_THROW(solver.solve(far, near, 1, F, T, {}, 0, U, W, S), InvalidArgument);  // 3 forces for 2 spheres
   DeviceBuffer<Real3> F2(std::vector<Real3>(2));
-  EXPECT_THROW(solver.solve(far, near, 0, F2, T, {}, U, W, S), InvalidArgument);  // viscosity 0
+  EXPECT_THROW(solver.solve(far, near, 0, F2, T, {}, 0, U, W, S), InvalidArgument);  // viscosity 0
 }
 
 // Two spheres (λ = 2) in free space in lubrication range: the SD pressure moments (far-field part
@@ -406,18 +420,9 @@ TEST(StokesianDynamicsSolver, TwoSpheresPressureMomentsAreTheExactTwoBodyOnes) {
   System system{System::Parameters{3, 0, "warning"}};
   const double eta = 0.8;
   for (double s : {2.02, 2.5, 3.5}) {
-    ParticleData particles(system, 2);
-    const double a1 = 1, a2 = 2, r = s * (a1 + a2) / 2;
-    const Double3 d{0.48, -0.6, 0.64};  // unit
-    particles.setPositions({{0, 0, 0}, {real(r * d.x), real(r * d.y), real(r * d.z)}});
-    particles.setRadii(std::vector<real>{real(a1), real(a2)});
-    const Box box = Box::periodic(200);
-    NearFieldResistance::Parameters np;
-    NearFieldResistance near(particles, np);
-    near.assemble(box, eta);
-    np.subtractFarField = false;
-    NearFieldResistance exact(particles, np);
-    exact.assemble(box, eta);
+    TwoSpheresAtGap pair(system, s, eta);
+    ParticleData& particles = pair.particles;
+    const NearFieldResistance &near = pair.near, &exact = pair.exact;
     const Problem pr = randomProblem(2, 7);
     StokesianDynamicsSolver::Parameters sp;
     sp.tolerance = doublePrecision ? 1e-9 : 1e-4;
@@ -599,7 +604,7 @@ TEST(StokesianDynamicsSolver, RejectsPressureMomentsWithoutThePressureCapability
   SpectralEwaldFTS ewald(SpectralEwaldFTS::Parameters{});
   ewald.setConfiguration(particles, box, 1);
   EXPECT_FALSE(ewald.hasPressure());
-  const std::string m = stokesian::testing::messageOf([&] { solver.solve(ewald, near, 1, F, T, {}, U, W, S, &Sp); });
+  const std::string m = stokesian::testing::messageOf([&] { solver.solve(ewald, near, 1, F, T, {}, 0, U, W, S, &Sp); });
   EXPECT_NE(m.find("SpectralEwaldFTS"), std::string::npos) << m;
   EXPECT_NE(m.find("Parameters::pressure"), std::string::npos) << m;
   DeviceBuffer<real> in(std::vector<real>(22)), out(std::vector<real>(2));
@@ -616,12 +621,216 @@ TEST(StokesianDynamicsSolver, RejectsPressureMomentsWithoutThePressureCapability
   };
   DenseGrandMobility dense(particles, 1);
   Incompressible incompressible(dense);
-  const std::string m2 = stokesian::testing::messageOf([&] { solver.solve(incompressible, near, 1, F, T, {}, U, W, S, &Sp); });
+  const std::string m2 = stokesian::testing::messageOf([&] { solver.solve(incompressible, near, 1, F, T, {}, 0, U, W, S, &Sp); });
   EXPECT_NE(m2.find("IncompressibleTestMobility"), std::string::npos) << m2;
   EXPECT_NE(stokesian::testing::messageOf([&] { incompressible.pressureMoments(in.data(), out.data()); }).find("IncompressibleTestMobility"),
             std::string::npos);
   // Without the request it solves as before.
-  EXPECT_NO_THROW(solver.solve(incompressible, near, 1, F, T, {}, U, W, S));
+  EXPECT_NO_THROW(solver.solve(incompressible, near, 1, F, T, {}, 0, U, W, S));
+}
+
+// ---- An imposed uniform expansion E_c (SEASD Sec. 2.3; κ_s of Eq. (84)) -------------------------
+
+namespace {
+
+// The dense compressible resistance problem with an expansion rate Ec, in double, interleaved per
+// sphere: the far field (M: 11N FTS mobility, source: its pressure-moment column 11N x N, pressure:
+// the rows 4πa³p', N x 11N; all absent for a purely pairwise R^exact) and the near field (R: 11N,
+// rowsP: its pressure rows N x 11N on [U W x_E], rowsC: on x_C, N x N). The force-expansion and
+// stresslet-expansion columns are built here as rowsP^T/3 (reciprocity: E_c is conjugate to s/3,
+// PressureMomentFunctions.h, checked there against an independent multipole solution):
+//     Y(z) = M⁻¹(z - source s_iso) + R z + rowsP^T x_C/3,  Y_FT = F^P,  S = Y_S,
+//     s = s_iso + pressure M⁻¹(z - source s_iso) + rowsP z + rowsC x_C,
+// z = [x; x_E], x_C = -Ec, s_iso = (16/3)πηa³x_C; without a far field s_iso is already in rowsC
+// (R^exact's X^T_11 -> 1 is the isolated sphere) and is not added again.
+struct CompressibleModel {
+  const CompressibleFarField* far = nullptr;
+  Eigen::MatrixXd farSource;
+  Eigen::MatrixXd R, rowsP, rowsC;
+};
+struct CompressibleSolution {
+  Eigen::VectorXd x, S, s;
+};
+CompressibleSolution solveCompressibleDense(const CompressibleModel& m, const std::vector<real>& a, double eta,
+                                            const Eigen::VectorXd& forcing6, const std::array<double, 5>& E, double Ec) {
+  const int n = int(a.size());
+  const Eigen::VectorXd xC = Eigen::VectorXd::Constant(n, -Ec);
+  Eigen::VectorXd iso(n);
+  for (int i = 0; i < n; ++i) iso(i) = 16.0 / 3 * pi * eta * a[i] * a[i] * a[i] * xC(i);
+  Eigen::MatrixXd A = m.R;
+  Eigen::VectorXd b = m.rowsP.transpose() * xC / 3;
+  Eigen::MatrixXd farInverse;
+  if (m.far) {
+    farInverse = m.far->M.inverse();
+    A += farInverse;
+    b -= farInverse * (m.farSource * iso);
+  }
+  // Y = A z + b with z = [x; -E∞] per sphere: solve the FT rows for x.
+  std::vector<int> ft, st;
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < 6; ++c) ft.push_back(11 * i + c);
+    for (int c = 0; c < 5; ++c) st.push_back(11 * i + 6 + c);
+  }
+  Eigen::VectorXd zE = rigidBodyData(Eigen::VectorXd::Zero(6 * n), E);
+  Eigen::MatrixXd AFU(6 * n, 6 * n);
+  Eigen::VectorXd rhs(6 * n);
+  const Eigen::VectorXd known = A * zE + b;
+  for (int r = 0; r < 6 * n; ++r) {
+    for (int c = 0; c < 6 * n; ++c) AFU(r, c) = A(ft[r], ft[c]);
+    rhs(r) = forcing6(r) - known(ft[r]);
+  }
+  CompressibleSolution out;
+  out.x = AFU.fullPivLu().solve(rhs);
+  const Eigen::VectorXd z = rigidBodyData(out.x, E), Y = A * z + b;
+  out.S.resize(5 * n);
+  for (int r = 0; r < 5 * n; ++r) out.S(r) = Y(st[r]);
+  out.s = m.rowsP * z + m.rowsC * xC;
+  if (m.far) out.s += iso + m.far->pressure * (farInverse * (z - m.farSource * iso));
+  return out;
+}
+
+// The pressure-moment column of a compressible 𝔐 (row-major (12N)², GrandMobilityFTS.h): rows
+// 12i + [U Ω E], column 12j + 11, as an 11N x N matrix.
+Eigen::MatrixXd sourceColumn(const std::vector<double>& m12, int n) {
+  const std::size_t m = 12 * std::size_t(n);
+  Eigen::MatrixXd out(11 * n, n);
+  for (int i = 0; i < n; ++i)
+    for (int p = 0; p < 11; ++p)
+      for (int j = 0; j < n; ++j) out(11 * i + p, j) = m12[(12 * std::size_t(i) + p) * m + 12 * std::size_t(j) + 11];
+  return out;
+}
+
+// The near field's x_C rows (PC) as an N x N matrix.
+Eigen::MatrixXd denseNearFieldExpansion(const NearFieldResistance& R) {
+  const lubrication::NearFieldMatrixHost h = R.toHost();
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(h.n, h.n);
+  for (int i = 0; i < h.n; ++i)
+    for (int k = h.rowStart[i]; k < h.rowStart[i + 1]; ++k) D(i, h.column[k]) = h.pc[k];
+  return D;
+}
+
+CompressibleModel nearFieldModel(const NearFieldResistance& near) {
+  CompressibleModel m;
+  m.R = stokesian::testing::denseNearField(near);
+  m.rowsP = denseNearFieldPressure(near);
+  m.rowsC = denseNearFieldExpansion(near);
+  return m;
+}
+
+struct SolvedCompressible {
+  Eigen::VectorXd x, S, s;
+  StokesianDynamicsSolver::Result result;
+};
+SolvedCompressible solveSDWithExpansion(ParticleData& particles, GrandMobility& far, const NearFieldResistance& near,
+                                        double eta, const Problem& pr, double Ec, double tolerance) {
+  StokesianDynamicsSolver::Parameters sp;
+  sp.tolerance = tolerance;
+  StokesianDynamicsSolver solver(particles, sp);
+  DeviceBuffer<Real3> F(pr.force), T(pr.torque), U, W;
+  DeviceBuffer<real> S, Sp;
+  SolvedCompressible out;
+  out.result = solver.solve(far, near, eta, F, T, pr.strain, Ec, U, W, S, &Sp);
+  const std::vector<Real3> u = U.toHost(), w = W.toHost();
+  const std::vector<real> sh = S.toHost(), ph = Sp.toHost();
+  const int n = particles.size();
+  out.x.resize(6 * n), out.S.resize(5 * n), out.s.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const double v[6] = {u[i].x, u[i].y, u[i].z, w[i].x, w[i].y, w[i].z};
+    for (int c = 0; c < 6; ++c) out.x(6 * i + c) = v[c];
+    for (int c = 0; c < 5; ++c) out.S(5 * i + c) = sh[5 * i + c];
+    out.s(i) = ph[i];
+  }
+  return out;
+}
+
+}  // namespace
+
+// Two spheres (λ = 2) in free space with an imposed expansion (and forces, torques, strain): SD with
+// the dense two-body far field recovers the exact two-sphere expansion problem, whose forces and
+// stresslets come from R^exact's pressure rows by reciprocity and whose pressure moments are
+// R^exact's (X^T with the isolated sphere). This checks the far-field source flows (sourceFlows,
+// subtracted again in R^nf by NearFieldResistance.h's step (1)) and addExpansion together. An
+// isolated sphere has s = -(16/3)πηa³E_c exactly and no velocity.
+TEST(StokesianDynamicsSolver, TwoSpheresInAnExpansionRecoverTheExactTwoBodyProblem) {
+  System system{System::Parameters{3, 0, "warning"}};
+  const double eta = 0.8, Ec = 0.7;
+  const double tolerance = doublePrecision ? 1e-9 : 1e-4;
+  for (double s : {2.02, 2.5, 3.5}) {
+    TwoSpheresAtGap pair(system, s, eta);
+    ParticleData& particles = pair.particles;
+    const NearFieldResistance &near = pair.near, &exact = pair.exact;
+    DenseGrandMobility far(particles, eta);
+    for (const bool forced : {false, true}) {
+      Problem pr = randomProblem(2, 11);
+      if (!forced) pr.force.assign(2, Real3{}), pr.torque.assign(2, Real3{}), pr.forcing6.setZero(), pr.strain = {};
+      const SolvedCompressible sd = solveSDWithExpansion(particles, far, near, eta, pr, Ec, tolerance);
+      const CompressibleSolution want =
+          solveCompressibleDense(nearFieldModel(exact), particles.radii().toHost(), eta, pr.forcing6, pr.strain, Ec);
+      const double eU = relative(sd.x, want.x), eS = relative(sd.S, want.S), eP = relative(sd.s, want.s);
+      std::printf("[ SD       ] two spheres s = %.2f, E_c = %.1f%s: outer %d | U error %.1e, S error %.1e, s error %.1e "
+                  "(s = %+.4e %+.4e)\n",
+                  s, Ec, forced ? " + F, T, E" : "", sd.result.outerIterations, eU, eS, eP, sd.s(0), sd.s(1));
+      const double bound = doublePrecision ? 1e-5 : 3e-3;  // the tables' interpolation; float solves
+      EXPECT_LT(eU, bound) << "s = " << s;
+      EXPECT_LT(eS, bound) << "s = " << s;
+      EXPECT_LT(eP, bound) << "s = " << s;
+    }
+  }
+  // One isolated sphere: the dilute limit of κ_s (κ_s - κ₀ = (4/3)η₀φ).
+  ParticleData one(system, 1);
+  one.setPositions({{0, 0, 0}});
+  one.setRadii(real(1.5));
+  NearFieldResistance near(one);
+  near.assemble(Box::open(), eta);
+  DenseGrandMobility far(one, eta);
+  Problem pr = randomProblem(1, 3);
+  pr.force.assign(1, Real3{}), pr.torque.assign(1, Real3{}), pr.forcing6.setZero(), pr.strain = {};
+  const SolvedCompressible sd = solveSDWithExpansion(one, far, near, eta, pr, Ec, tolerance);
+  EXPECT_NEAR(sd.s(0), -16.0 / 3 * pi * eta * 1.5 * 1.5 * 1.5 * Ec, 1e-5 * std::abs(sd.s(0)));
+  EXPECT_LT(sd.x.norm(), 1e-6);
+}
+
+// A sheared periodic box with the Spectral Ewald far field (pressure option): velocities,
+// stresslets and pressure moments with an expansion against the dense double Ewald reference
+// (PeriodicFTSEwald::densePressure, its source column) with R^nf; and the same rejection as for
+// pressure moments when the far field has no pressure capability.
+TEST(StokesianDynamicsSolver, PeriodicExpansionWithTheSpectralEwaldFarField) {
+  System system{System::Parameters{3, 0, "warning"}};
+  const int n = 16;
+  const double Ec = -0.4;
+  ShearedSuspension s(system, n, /*L=*/13, /*strain=*/0.3, /*largeRadius=*/1.25, /*seed=*/8, /*pressure=*/true);
+  const std::vector<real> as = s.particles.radii().toHost();
+  const std::vector<double> m12 = s.ewald.densePressure(s.x, s.a);
+  const CompressibleFarField ff = splitCompressible(m12, as, s.eta);
+  CompressibleModel model = nearFieldModel(s.near);
+  model.far = &ff;
+  model.farSource = sourceColumn(m12, n);
+  const Problem pr = randomProblem(n, 29);
+  const CompressibleSolution want = solveCompressibleDense(model, as, s.eta, pr.forcing6, pr.strain, Ec);
+  const double tolerance = doublePrecision ? 1e-8 : 1e-4;
+  const SolvedCompressible sd = solveSDWithExpansion(s.particles, s.far, s.near, s.eta, pr, Ec, tolerance);
+  const double eU = relative(sd.x, want.x), eS = relative(sd.S, want.S), eP = relative(sd.s, want.s);
+  std::printf("[ SD       ] periodic sheared N = %d, E_c = %.1f: outer %d | U error %.1e, S error %.1e, s error %.1e\n", n,
+              Ec, sd.result.outerIterations, eU, eS, eP);
+  const double bound = 100 * std::max(s.farParameters.tolerance, tolerance);
+  EXPECT_LT(eU, bound);
+  EXPECT_LT(eS, bound);
+  EXPECT_LT(eP, bound);
+  // Without the expansion's source flows the result differs (the test can fail): the Q s_iso term
+  // of the far field matters at this density.
+  CompressibleModel noSources = model;
+  noSources.farSource.setZero();
+  const CompressibleSolution wrong = solveCompressibleDense(noSources, as, s.eta, pr.forcing6, pr.strain, Ec);
+  EXPECT_GT(relative(wrong.x, want.x), 10 * bound);
+
+  SpectralEwaldFTS incompressible(SpectralEwaldFTS::Parameters{});
+  incompressible.setConfiguration(s.particles, s.box, s.eta);
+  StokesianDynamicsSolver solver(s.particles, StokesianDynamicsSolver::Parameters{});
+  DeviceBuffer<Real3> F(pr.force), T(pr.torque), U, W;
+  DeviceBuffer<real> S;
+  const std::string m = stokesian::testing::messageOf([&] { solver.solve(incompressible, s.near, s.eta, F, T, {}, Ec, U, W, S); });
+  EXPECT_NE(m.find("expansion rate"), std::string::npos) << m;
+  EXPECT_NE(m.find("SpectralEwaldFTS"), std::string::npos) << m;
 }
 
 // ---- The inner preconditioner: block-Jacobi or IC0 after RCM (SEASD Sec. 4.1) -------------------

@@ -5,6 +5,9 @@
 //     ⟨F^R·U^R⟩ = tr R_FU⁻¹ per sphere; corrected for the finite size by Eq. (81);
 //   * the high-frequency shear viscosity η_s/η₀ − 1 = n⟨S^E⟩_xy/(η₀γ̇), Eq. (84), from a pure
 //     shear with no forces;
+//   * the high-frequency bulk viscosity (κ_s − κ₀)/η₀ = ⅓n⟨S^E⟩:I/(η₀ė), Eq. (84), from a uniform
+//     expansion ė with no forces (StokesianDynamicsSolver's expansion rate; the trace of the
+//     particle stresslet is minus the library's on-fluid pressure moment s); dilute limit (4/3)φ;
 //   * the sedimentation velocities per species under equal density (F₂/F₁ = λ³, Sec. 6.1.2), in
 //     the frame of zero mean fluid velocity (the k = 0 mode of the periodic far field), with the
 //     finite-size correction of Eqs. (82)–(83) for monodisperse suspensions (S(0) from
@@ -16,7 +19,6 @@
 //   seasd_static [--particles 200] [--phi 0.1,0.2,0.3,0.4,0.5] [--size-ratio 1] [--large-fraction 0]
 //                [--configurations 10] [--tolerance 1e-3] [--seed K]
 // Units: a₁ = 1, kT = 1, η₀ = 1/(6π), so that d₀^t = kT/(6πη₀a₁) = 1. One JSON line per φ.
-// The high-frequency bulk viscosity κ_s of Eq. (84) needs an imposed expansion and is not computed.
 #include <stokesian.h>
 
 #include <algorithm>
@@ -77,7 +79,7 @@ int main(int argc, char** argv) {
   const int configurations = system.option("--configurations", 10);
   const double tolerance = system.option("--tolerance", 1e-3);
   require(configurations > 0, "seasd_static: --configurations must be positive, got ", configurations);
-  const double kT = 1, eta = 1 / (6 * M_PI), shearRate = 1, excludedVolume = 5e-4;
+  const double kT = 1, eta = 1 / (6 * M_PI), shearRate = 1, expansionRate = 1, excludedVolume = 5e-4;
 
   for (double phi : phis) {
     const BidisperseSuspension suspension = bidisperseSuspension(n, phi, lambda, y2);
@@ -87,6 +89,7 @@ int main(int argc, char** argv) {
     particles.setRadii(suspension.radii);
     SpectralEwaldFTS::Parameters farParameters;
     farParameters.tolerance = tolerance;
+    farParameters.pressure = true;  // the pressure moments: κ_s and Π^B
     SpectralEwaldFTS far(farParameters);
     // Small boxes: the lubrication cutoff lowered to what fits (examples/seasd_shear).
     NearFieldResistance::Parameters nearParameters;
@@ -98,7 +101,7 @@ int main(int argc, char** argv) {
     solverParameters.tolerance = tolerance;
     StokesianDynamicsSolver solver(particles, solverParameters);
 
-    Average dt[2], dr[2], us[2], viscosity, iterations, osmotic;
+    Average dt[2], dr[2], us[2], viscosity, bulkViscosity, iterations, osmotic;
     std::mt19937_64 gen(system.seed() + std::uint64_t(1e6 * phi));
     std::normal_distribution<double> normal;
     Timer timer;
@@ -120,11 +123,11 @@ int main(int argc, char** argv) {
       // Translation and rotation separately, so that each trace estimate has only its own noise.
       const StokesianDynamicsSolver::StrainRate noStrain{};
       const DeviceBuffer<Real3> dF(F), dT(T);
-      iterations.add(solver.solve(far, near, eta, dF, none, noStrain, U, W, S).outerIterations);
+      iterations.add(solver.solve(far, near, eta, dF, none, noStrain, 0, U, W, S).outerIterations);
       std::vector<Real3> u = U.toHost();
       double trace[2] = {0, 0};
       for (int i = 0; i < n; ++i) trace[suspension.types[i]] += dot(F[i], u[i]);
-      solver.solve(far, near, eta, none, dT, noStrain, U, W, S);
+      solver.solve(far, near, eta, none, dT, noStrain, 0, U, W, S);
       std::vector<Real3> w = W.toHost();
       double traceR[2] = {0, 0};
       for (int i = 0; i < n; ++i) traceR[suspension.types[i]] += dot(T[i], w[i]);
@@ -136,19 +139,25 @@ int main(int argc, char** argv) {
         dr[s].add(kT * traceR[s] / (3 * count[s]) / d0r);
       }
       // η_s: pure shear E∞ = γ̇/2 (xy + yx), no forces; S^H = −S (GrandMobilityFTS.h sign).
-      solver.solve(far, near, eta, none, none, {0, 0, shearRate / std::sqrt(2.0), 0, 0}, U, W, S);
+      solver.solve(far, near, eta, none, none, {0, 0, shearRate / std::sqrt(2.0), 0, 0}, 0, U, W, S);
       const std::vector<real> s = S.toHost();
       double sxy = 0;
       for (int i = 0; i < n; ++i) sxy += -s[5 * i + 2] / std::sqrt(2.0);  // (e3 component)/√2 = S_xy
       const double volume = std::pow(double(suspension.boxLength), 3);
       viscosity.add(sxy / volume / (eta * shearRate));
+      // κ_s: uniform expansion ė = 1, no forces; the particle stresslet's trace is -s.
+      DeviceBuffer<real> pressureMoment;
+      solver.solve(far, near, eta, none, none, noStrain, expansionRate, U, W, S, &pressureMoment);
+      double stressletTrace = 0;
+      for (real v : pressureMoment.toHost()) stressletTrace -= v;
+      bulkViscosity.add(stressletTrace / (3 * volume) / (eta * expansionRate));
       // Sedimentation: F_α = 6πη a₁ λ_α³ (equal density), along −z; U_{s,α}/U_{0,α}.
       std::vector<Real3> G(n);
       for (int i = 0; i < n; ++i) {
         const double a = suspension.radii[i];
         G[i] = {0, 0, real(-6 * M_PI * eta * a * a * a)};
       }
-      solver.solve(far, near, eta, DeviceBuffer<Real3>(G), none, noStrain, U, W, S);
+      solver.solve(far, near, eta, DeviceBuffer<Real3>(G), none, noStrain, 0, U, W, S);
       u = U.toHost();
       double sum[2] = {0, 0};
       for (int i = 0; i < n; ++i) sum[suspension.types[i]] += u[i].z;
@@ -158,14 +167,12 @@ int main(int argc, char** argv) {
         us[s2].add(sum[s2] / count[s2] / u0);
       }
       // Π^B: one Brownian step at Pe = 0 from this configuration (Δt = 1e-3 a₁²/d₀, Sec. 6.2).
-      SpectralEwaldFTS::Parameters brownianFar = farParameters;
-      brownianFar.pressure = true;
       StokesianDynamics::Parameters sdp;
       sdp.box = box, sdp.timeStep = real(1e-3), sdp.temperature = real(kT), sdp.viscosity = real(eta);
       sdp.solver.tolerance = tolerance;
       sdp.excludedVolume = excludedVolume;
       sdp.nearField = nearParameters;
-      StokesianDynamics sd(particles, std::make_shared<SpectralEwaldFTS>(brownianFar), sdp);
+      StokesianDynamics sd(particles, std::make_shared<SpectralEwaldFTS>(farParameters), sdp);
       sd.forwardTime();
       SuspensionStress stress(2);
       stress.sample(sd, particles);
@@ -192,6 +199,7 @@ int main(int argc, char** argv) {
       std::printf(", \"Us_1_corrected\": %.5g", us[0].mean() + correction * s0);
     }
     printAverage("eta_s_minus_1", viscosity);
+    printAverage("kappa_s_minus_kappa_0", bulkViscosity);
     printAverage("Pi_B", osmotic);
     std::printf(", \"Pi_%s\": %.5g", species == 1 ? "CS" : "BMCSL", bmcsl(phi, lambda, y2, x2));
     std::printf(", \"device\": \"%s\"}\n", system.deviceName().c_str());

@@ -171,7 +171,7 @@ void StokesianDynamics::brownianSolves(const Box& box) {
   // U⁰, S⁰ at X⁰; U', S' at X' with the same F^B.
   const StokesianDynamicsSolver::StrainRate none{};
   report_.brownianStart =
-      solver_.solve(brownianFar, nearField_, eta, brownianForce_, brownianTorque_, none, brownianVelocity_,
+      solver_.solve(brownianFar, nearField_, eta, brownianForce_, brownianTorque_, none, 0, brownianVelocity_,
                     brownianAngular_, stresslets_.brownian, pressure ? &stresslets_.brownianPressure : nullptr);
   const int divisor = parameters_.midpointDivisor;
   drift_.resize(n);
@@ -183,7 +183,7 @@ void StokesianDynamics::brownianSolves(const Box& box) {
   if (cores_) cores_->resolve(box);
   if (!meanFieldFarField_) farField_->setConfiguration(p, box, eta);  // the mean field depends on radii only
   nearField_.assemble(box, eta);
-  report_.brownianMidpoint = solver_.solve(brownianFar, nearField_, eta, brownianForce_, brownianTorque_, none,
+  report_.brownianMidpoint = solver_.solve(brownianFar, nearField_, eta, brownianForce_, brownianTorque_, none, 0,
                                            midVelocity_, midAngular_, midStresslet_,
                                            pressure ? &midPressure_ : nullptr);
   parallelFor(n,
@@ -206,7 +206,7 @@ void StokesianDynamics::forwardTime() {
 
   computeInteractions(ComputeForces | ComputeVirial);  // the virial: −r F^P of Eq. (66)
   configure(box);
-  report_.deterministic = solver_.solve(*farField_, nearField_, start.viscosity, p.forces(), p.torques(), strainRate(),
+  report_.deterministic = solver_.solve(*farField_, nearField_, start.viscosity, p.forces(), p.torques(), strainRate(), 0,
                                         velocity_, angularVelocity_, stresslets_.flow,
                                         farField_->hasPressure() ? &stresslets_.flowPressure : nullptr);
   startPosition_.copyFrom(p.positions(), stream);

@@ -51,13 +51,14 @@ void DenseGrandMobility::setConfiguration(ParticleData& particles, double viscos
   std::vector<Double3> positions(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) positions[i] = {double(x[i].x), double(x[i].y), double(x[i].z)};
   const FreeSpaceFTSMobility free(positions, std::vector<double>(a.begin(), a.end()), viscosity);
-  // Particle blocks of 12: rows [U Ω E P], columns [F T S s]; the pressure-moment column s is not
-  // used (the ordering rule: the interaction pressure moments are outputs, GrandMobility.h).
+  // Particle blocks of 12: rows [U Ω E P], columns [F T S s]. The pressure-moment column s is kept
+  // apart (sourceFlows), never inverted on (the ordering rule, GrandMobility.h).
   const std::vector<double> interleaved = free.denseWithPressure();
   constexpr int b = FreeSpaceFTSMobility::pressureBlockSize, pressureRow = b - 1;
   const std::size_t stride = std::size_t(b) * n_;
   const int size = 11 * n_;
-  std::vector<real> segmented(std::size_t(size) * std::size_t(size)), pressure(std::size_t(n_) * std::size_t(size));
+  std::vector<real> segmented(std::size_t(size) * std::size_t(size)), pressure(std::size_t(n_) * std::size_t(size)),
+      source(std::size_t(size) * std::size_t(n_));
   for (int i = 0; i < n_; ++i) {
     // Eq. (28) with P_i = -(3/4η)p'(x_i):  4πa_i³p'(x_i) = -(16/3)πηa_i³ P_i.
     const double ai = double(a[i]), toMoment = -16.0 / 3 * pi * viscosity * ai * ai * ai;
@@ -70,9 +71,14 @@ void DenseGrandMobility::setConfiguration(ParticleData& particles, double viscos
         pressure[std::size_t(i) * size + segmentIndex(n_, j, q)] =
             real(toMoment * interleaved[(std::size_t(b) * i + pressureRow) * stride + column]);
       }
+    for (int j = 0; j < n_; ++j)
+      for (int p = 0; p < 11; ++p)
+        source[std::size_t(segmentIndex(n_, i, p)) * n_ + j] =
+            real(interleaved[(std::size_t(b) * i + p) * stride + std::size_t(b) * j + pressureRow]);
   }
   matrix_.copyFromHost(segmented);
   pressureMatrix_.copyFromHost(pressure);
+  sourceMatrix_.copyFromHost(source);
 }
 
 void DenseGrandMobility::applySegments(const real* in, real* out) {
@@ -83,6 +89,11 @@ void DenseGrandMobility::applySegments(const real* in, real* out) {
 void DenseGrandMobility::pressureMoments(const real* in, real* out) {
   require(in != out, "DenseGrandMobility::pressureMoments: input and output must be distinct");
   parallelFor(n_, DenseMatVec{pressureMatrix_.data(), in, out, 11 * n_}, particles_->system().stream());
+}
+
+void DenseGrandMobility::sourceFlows(const real* in, real* out) {
+  require(in != out, "DenseGrandMobility::sourceFlows: input and output must be distinct");
+  parallelFor(11 * n_, DenseMatVec{sourceMatrix_.data(), in, out, n_}, particles_->system().stream());
 }
 
 }  // namespace stokesian

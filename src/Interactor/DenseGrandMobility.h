@@ -5,8 +5,8 @@
 // of small unbounded systems (two- and three-sphere problems, references for the SD solver).
 // Pressure moments (GrandMobility.h): the pressure rows of FreeSpaceFTSMobility::denseWithPressure
 // (pf, ps of GrandMobilityFTS.h: the free-space Eq. (31) without Faxén terms, which vanish for the
-// harmonic P = r/r³), scaled by -(16/3)πηa_i³ to give 4πa_i³p'(x_i), stored as an N x 11N matrix.
-// Memory 132 N² reals: meant for N up to a few hundred.
+// harmonic P = r/r³), scaled by -(16/3)πηa_i³ to give 4πa_i³p'(x_i), stored as an N x 11N matrix;
+// its pressure-moment column (sourceFlows) as an 11N x N matrix. Memory 143 N² reals: meant for N up to a few hundred.
 #include "Interactor/GrandMobility.h"
 #include "utils/Buffer.h"
 
@@ -29,12 +29,14 @@ class DenseGrandMobility : public GrandMobility {
   std::string name() const override { return "DenseGrandMobility"; }
   bool hasPressure() const override { return true; }
   void pressureMoments(const real* in, real* out) override;
+  void sourceFlows(const real* in, real* out) override;
 
  private:
   ParticleData* particles_;
   int n_ = 0;
   DeviceBuffer<real> matrix_;          // row-major (11N)², rows and columns in segment order
   DeviceBuffer<real> pressureMatrix_;  // row-major N x 11N: 4πa_i³p'(x_i) from the segment-order moments
+  DeviceBuffer<real> sourceMatrix_;    // row-major 11N x N: the pressure-moment column (up, ep; Ω rows zero)
 };
 
 }  // namespace stokesian

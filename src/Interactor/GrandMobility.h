@@ -56,6 +56,16 @@ class GrandMobility {
     (void)in, (void)out;
     require(false, name(), " has no pressure moments (GrandMobility::hasPressure() is false)");
   }
+  // out = the rows [U | Ω | E] (11N reals, segment layout, the same sense as applySegments' output;
+  // Ω = 0) that point sources of pressure-moment strengths s = in (N reals, on the fluid) drive at
+  // the OTHER spheres: 𝔐's pressure-moment column (up, ep of GrandMobilityFTS.h; Eq. (27), v'_c =
+  // v' + Σ'_j Q(r - r_j) s_j in the Faxén laws (13), (15)). The SD solver feeds it the isolated
+  // pressure moments -(16/3)πηa³E_c of an imposed expansion E_c, the only sources the ordering rule
+  // lets into the incompressible problem. Needs hasPressure(); queued like applySegments.
+  virtual void sourceFlows(const real* in, real* out) {
+    (void)in, (void)out;
+    require(false, name(), " has no pressure moments (GrandMobility::hasPressure() is false)");
+  }
 };
 
 // Offsets of the segments in an 11N vector of N spheres.

@@ -166,6 +166,34 @@ struct NearFieldPressureSpMV {
   }
 };
 
+// y_FT += R^nf_FC x_C, y_S += R^nf_SC x_C row by row, by reciprocity from the pressure rows of the
+// transposed blocks (header: R^nf_FC = PU^T/3, R^nf_SC = PE^T/3): block (i, j) of row i uses the
+// pressure row of block (j, i), found by bisection in row j's ascending columns (the pattern is
+// symmetric).
+struct NearFieldExpansionSpMV {
+  lubrication::NearFieldMatrixView m;
+  const double* xC;
+  double* yFT;
+  double* yS;
+
+  SK_HD void operator()(int i) const {
+    double f[6] = {}, t[5] = {};
+    for (int k = m.rowStart[i]; k < m.rowStart[i + 1]; ++k) {
+      const int j = m.column[k];
+      int lo = m.rowStart[j], hi = m.rowStart[j + 1] - 1;
+      while (lo < hi) {
+        const int mid = (lo + hi) / 2;
+        if (m.column[mid] < i) lo = mid + 1; else hi = mid;
+      }
+      const double x = xC[j] / 3;
+      for (int a = 0; a < 6; ++a) f[a] += m.pu[std::int64_t(lo) * 6 + a] * x;
+      for (int a = 0; a < 5; ++a) t[a] += m.pe[std::int64_t(lo) * 5 + a] * x;
+    }
+    for (int a = 0; a < 6; ++a) yFT[6 * std::int64_t(i) + a] += f[a];
+    for (int a = 0; a < 5; ++a) yS[5 * std::int64_t(i) + a] += t[a];
+  }
+};
+
 }  // namespace detail
 
 double NearFieldResistance::largestFittingCutoff(const Box& box, double maxRadius, double skin) {
@@ -255,6 +283,12 @@ void NearFieldResistance::applyPressure(const double* xUW, const double* xE, con
   require(rowStart_.size() == std::size_t(particles_->size()) + 1,
           "NearFieldResistance::applyPressure: call assemble() first");
   parallelFor(particles_->size(), detail::NearFieldPressureSpMV{view(), xUW, xE, xC, yP}, particles_->system().stream());
+}
+
+void NearFieldResistance::addExpansion(const double* xC, double* yFT, double* yS) const {
+  require(rowStart_.size() == std::size_t(particles_->size()) + 1,
+          "NearFieldResistance::addExpansion: call assemble() first");
+  parallelFor(particles_->size(), detail::NearFieldExpansionSpMV{view(), xC, yFT, yS}, particles_->system().stream());
 }
 
 lubrication::NearFieldMatrixHost NearFieldResistance::toHost() const {

@@ -433,6 +433,14 @@ class NearFieldResistance {
   // The near-field pressure moments S^P (N doubles, SEASD Eq. (25) sense, layout above) from
   // xUW (6N), xE (5N, -E^inf) and xC (N, -E_c per particle); any input may be null (zero).
   void applyPressure(const double* xUW, const double* xE, const double* xC, double* yP) const;
+  // The force-expansion and stresslet-expansion couplings of the compressible problem (SEASD Sec.
+  // 2.3): yFT += R^nf_FC xC (6N; the torque rows are zero by axisymmetry), yS += R^nf_SC xC (5N),
+  // xC = -E_c per particle (N). Not stored: by reciprocity (the on-fluid first moment is S + (s/3)I,
+  // so E_c is conjugate to s/3), R_FC = R_PU^T/3 and R_SC = R_PE^T/3 for the exact two-sphere
+  // functions (PressureMomentFunctions.h, tested) and for the subtracted far field alike (its
+  // pressure row obeys pf = 3 up^T, ps = 3 ep^T, GrandMobilityFTS.h, and (M^ff_2body)^-1 is
+  // symmetric), hence for R^nf; tested through the exact two-sphere expansion problem.
+  void addExpansion(const double* xC, double* yFT, double* yS) const;
 
   lubrication::NearFieldMatrixView view() const;
   lubrication::NearFieldMatrixHost toHost() const;

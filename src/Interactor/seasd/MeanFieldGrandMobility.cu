@@ -86,4 +86,9 @@ void MeanFieldGrandMobility::pressureMoments(const real* /*in*/, real* out) {
   memory::fillZero(out, std::size_t(n_) * sizeof(real), particles_->system().stream());
 }
 
+void MeanFieldGrandMobility::sourceFlows(const real* /*in*/, real* out) {
+  require(n_ > 0, "MeanFieldGrandMobility::sourceFlows: not configured (call setConfiguration)");
+  memory::fillZero(out, 11 * std::size_t(n_) * sizeof(real), particles_->system().stream());
+}
+
 }  // namespace stokesian

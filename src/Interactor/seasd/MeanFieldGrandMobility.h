@@ -46,10 +46,11 @@ class MeanFieldGrandMobility : public GrandMobility {
   int numberOfSpheres() const override { return n_; }
   void applySegments(const real* in, real* out) override;  // out = diagonal ∘ in
   std::string name() const override { return "MeanFieldGrandMobility"; }
-  // A diagonal 𝔐 couples no two spheres: the interaction pressure moments are zero (the
-  // pressure moments of SEASD-nf's Brownian solves are the near-field ones alone).
+  // A diagonal 𝔐 couples no two spheres: the interaction pressure moments and the source flows are
+  // zero (the pressure moments of SEASD-nf's Brownian solves are the near-field ones alone).
   bool hasPressure() const override { return true; }
   void pressureMoments(const real* in, real* out) override;
+  void sourceFlows(const real* in, real* out) override;
 
   // The diagonal of 𝔐, 11N reals in segment layout and the current storage order.
   const DeviceBuffer<real>& diagonal();

@@ -177,18 +177,35 @@ struct ForcingG {
 };
 
 // The right-hand side of Eq. (57) from z = R̃⁻¹G (in [F | T]) and Mz = 𝔐 [z; 0]:
-// rhs = [z; 0] - λ Mz + [0; x_E].
+// rhs = [z; 0] - λ Mz + [0; x_E] - q, q = 𝔐_s s_iso the source flows of an imposed expansion
+// (null: none).
 struct RightHandSide {
   const real* z;
   const real* mz;
   const double* xE;
+  const real* sourceRows;
   double lambda;
   real* rhs;
   int n;
   SK_HD void operator()(int k) const {
     const double zk = k < 6 * n ? double(z[k]) : 0.0;
     const double e = k < 6 * n ? 0.0 : xE[k - 6 * n];
-    rhs[k] = real(zk - lambda * double(mz[k]) + e);
+    const double q = sourceRows ? double(sourceRows[k]) : 0.0;
+    rhs[k] = real(zk - lambda * double(mz[k]) + e - q);
+  }
+};
+
+// x_C = -E_c on every sphere, and the isolated pressure moments s_iso = (16/3)πηa³ x_C (Eq. (28)'s
+// first term, on the fluid).
+struct UniformExpansion {
+  double expansionRate, eta;
+  const real* radius;
+  double* xC;
+  real* isolatedMoment;
+  SK_HD void operator()(int i) const {
+    const double a = radius[i];
+    xC[i] = -expansionRate;
+    isolatedMoment[i] = real(-16.0 / 3 * pi * eta * a * a * a * expansionRate);
   }
 };
 
@@ -224,10 +241,14 @@ struct Outputs {  // velocities from x, stresslets S^ff + the near-field part
   }
 };
 
-struct AddNearFieldPressure {  // s = 4πa³p'^ff + S^P,nf
+struct AddNearFieldPressure {  // s = 4πa³p'^ff + S^P,nf (+ s_iso when given)
   const double* nearPressure;
+  const real* isolatedMoment;
   real* pressureMoment;
-  SK_HD void operator()(int i) const { pressureMoment[i] = real(double(pressureMoment[i]) + nearPressure[i]); }
+  SK_HD void operator()(int i) const {
+    const double iso = isolatedMoment ? double(isolatedMoment[i]) : 0.0;
+    pressureMoment[i] = real(double(pressureMoment[i]) + nearPressure[i] + iso);
+  }
 };
 
 struct FirstFailure {  // i where failed[i] != 0, else `none`
@@ -352,7 +373,7 @@ void StokesianDynamicsSolver::solveNearField(const NearFieldResistance& nearFiel
 StokesianDynamicsSolver::Result StokesianDynamicsSolver::solve(GrandMobility& farField, const NearFieldResistance& nearField,
                                                                double viscosity, const DeviceBuffer<Real3>& force,
                                                                const DeviceBuffer<Real3>& torque, const StrainRate& strainRate,
-                                                               DeviceBuffer<Real3>& velocity,
+                                                               double expansionRate, DeviceBuffer<Real3>& velocity,
                                                                DeviceBuffer<Real3>& angularVelocity,
                                                                DeviceBuffer<real>& stresslet,
                                                                DeviceBuffer<real>* pressureMoment) {
@@ -365,21 +386,37 @@ StokesianDynamicsSolver::Result StokesianDynamicsSolver::solve(GrandMobility& fa
           " forces and ", torque.size(), " torques for ", n, " particles");
   require(!pressureMoment || farField.hasPressure(), "StokesianDynamicsSolver: pressure moments requested, but the far field ",
           farField.name(), " has none (GrandMobility::hasPressure() is false; SpectralEwaldFTS needs Parameters::pressure)");
+  require(std::isfinite(expansionRate), "StokesianDynamicsSolver: expansionRate must be finite, got ", expansionRate);
+  const bool expansion = expansionRate != 0;
+  require(!expansion || farField.hasPressure(), "StokesianDynamicsSolver: an expansion rate (", expansionRate,
+          ") needs the far field's pressure-moment sources, but ", farField.name(),
+          " has none (GrandMobility::hasPressure() is false; SpectralEwaldFTS needs Parameters::pressure)");
   const Stream& stream = p.system().stream();
   Result result;
   prepare(nearField, viscosity, result);
 
-  // G = F^P - R^nf_FE x_E, and R^nf_SE x_E for the stresslet at the end.
+  // G = F^P - R^nf_FE x_E - R^nf_FC x_C, and R^nf_SE x_E + R^nf_SC x_C for the stresslet at the end.
   parallelFor(n, UniformStrain{strainRate[0], strainRate[1], strainRate[2], strainRate[3], strainRate[4], xE_.data()},
               stream);
   nearField.apply(nullptr, xE_.data(), ft_.data(), se_.data());
+  if (expansion) {
+    xC_.resize(std::size_t(n)), isolatedMoment_.resize(std::size_t(n)), sourceRows_.resize(11 * std::size_t(n));
+    parallelFor(n, UniformExpansion{expansionRate, viscosity, p.radii().data(), xC_.data(), isolatedMoment_.data()},
+                stream);
+    nearField.addExpansion(xC_.data(), ft_.data(), se_.data());
+    farField.sourceFlows(isolatedMoment_.data(), sourceRows_.data());
+  }
   parallelFor(n, ForcingG{force.data(), torque.data(), ft_.data(), g_.data(), n}, stream);
 
-  // Right-hand side of Eq. (57): z = R̃⁻¹G, rhs = [z; 0] - λ 𝔐[z; 0] + [0; x_E].
+  // Right-hand side of Eq. (57): z = R̃⁻¹G, rhs = [z; 0] - λ 𝔐[z; 0] + [0; x_E] - 𝔐_s s_iso (with
+  // an expansion, the sources' flows enter like the ambient strain: [x; x_E] = 𝔐[F^ff; S^ff] + 𝔐_s s_iso).
   work_.fillZero(stream);
   solveNearField(nearField, g_.data(), work_.data(), result);
   farField.applySegments(work_.data(), work2_.data());
-  parallelFor(11 * n, RightHandSide{work_.data(), work2_.data(), xE_.data(), lambda_, rhs_.data(), n}, stream);
+  parallelFor(11 * n,
+              RightHandSide{work_.data(), work2_.data(), xE_.data(), expansion ? sourceRows_.data() : nullptr, lambda_,
+                            rhs_.data(), n},
+              stream);
 
   // Outer solve of Eq. (57): 𝔐̃ y = 𝔐 (y - λ[R̃⁻¹y_FT; 0]) + [R̃⁻¹y_FT; 0]   (Eq. (58)).
   // (work_ holds z = R̃⁻¹y_FT, work2_ the shifted y.)
@@ -406,6 +443,7 @@ StokesianDynamicsSolver::Result StokesianDynamicsSolver::solve(GrandMobility& fa
   solveNearField(nearField, work2_.data(), work_.data(), result);
   parallelFor(n, SegmentsToInterleaved{work_.data(), uw_.data(), n}, stream);
   nearField.apply(uw_.data(), xE_.data(), ft_.data(), se_.data());
+  if (expansion) nearField.addExpansion(xC_.data(), ft_.data(), se_.data());
   velocity.resize(n), angularVelocity.resize(n), stresslet.resize(5 * std::size_t(n));
   parallelFor(n,
               Outputs{work_.data(), y_.data(), se_.data(), velocity.data(), angularVelocity.data(), stresslet.data(), n},
@@ -417,8 +455,11 @@ StokesianDynamicsSolver::Result StokesianDynamicsSolver::solve(GrandMobility& fa
     pressureMoment->resize(n);
     farField.pressureMoments(work2_.data(), pressureMoment->data());
     nearPressure_.resize(std::size_t(n));
-    nearField.applyPressure(uw_.data(), xE_.data(), nullptr, nearPressure_.data());
-    parallelFor(n, AddNearFieldPressure{nearPressure_.data(), pressureMoment->data()}, stream);
+    nearField.applyPressure(uw_.data(), xE_.data(), expansion ? xC_.data() : nullptr, nearPressure_.data());
+    parallelFor(n,
+                AddNearFieldPressure{nearPressure_.data(), expansion ? isolatedMoment_.data() : nullptr,
+                                     pressureMoment->data()},
+                stream);
   }
   return result;
 }

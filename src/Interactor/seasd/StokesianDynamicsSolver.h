@@ -53,10 +53,20 @@
 // evaluated from the SOLVED far-field moments (F^ff = F̂ + λx, S^ff), the near-field part (R^exact -
 // R^ff of the pair's pressure rows, whose far-field subtraction uses the same free-space p' of
 // the two-body F^ff, S^ff) from the solved x and x_E. For two spheres in free space this is the
-// exact two-sphere pressure moment (test). No imposed expansion: E_c = 0, so the isolated-sphere
-// term -(16/3)πηa³E_c vanishes (an E_c would also need the near-field force-expansion coupling and
-// the far-field source flows Q s in Eq. (57), neither of which is here). Cost: one far-field
-// pressure application (SpectralEwaldFTS: one applyWithPressure) and one near-field SpMV.
+// exact two-sphere pressure moment (test). Cost: one far-field pressure application
+// (SpectralEwaldFTS: one applyWithPressure) and one near-field SpMV.
+// Imposed uniform expansion E_c = ∇·v∞ (optional; SEASD Sec. 2.3, for the high-frequency bulk
+// viscosity κ_s of Eq. (84)): the rigid spheres cannot expand with the fluid; the only sources fed
+// into the incompressible problem are the isolated pressure moments s_iso = -(16/3)πηa³E_c (the
+// ordering rule), whose flows Q s_iso (Eq. (27); GrandMobility::sourceFlows, 𝔐_s) act like an
+// ambient flow, and the near field couples x_C = -E_c to the forces and stresslets
+// (NearFieldResistance::addExpansion, R^nf_FC and R^nf_SC). So, with the other terms as above,
+//     G = F^P - R^nf_FE x_E - R^nf_FC x_C,   rhs of (57) minus 𝔐_s s_iso,
+//     S = S^ff + R^nf_SU x + R^nf_SE x_E + R^nf_SC x_C,
+//     s = s_iso + 4πa³p'^ff + S^P,nf(x, x_E, x_C),
+// the velocities relative to the ambient v∞ = (E_c/3)(r - r_0), and the exact two-sphere forces,
+// stresslets and pressure moments of the expansion problem come out in free space (test). Cost: one
+// more far-field application (the source flows) and two near-field SpMVs.
 // For the bulk stress, Eq. (64), and the osmotic pressure, Eq. (85), which are written with the
 // stresslet the fluid exerts on the particles, use -S and -s [derived: Batchelor's particle stress
 // of an isolated sphere in strain is +(20/3)πηa³E∞ = -S].
@@ -115,14 +125,15 @@ class StokesianDynamicsSolver {
   StokesianDynamicsSolver(StokesianDynamicsSolver&&) noexcept;
 
   // velocity = U - U∞, angularVelocity = Ω - Ω∞, stresslet = S (5N, total) for the forces F^P and
-  // torques T^P on the fluid (N each), the imposed E∞ (the same for every sphere), the far field
+  // torques T^P on the fluid (N each), the imposed E∞ and expansion rate E_c (the same for every
+  // sphere; an E_c != 0 needs GrandMobility::hasPressure(), else InvalidArgument), the far field
   // `farField` and near field `nearField` both configured for the particles' current positions,
   // and the viscosity (> 0; λ's default uses it). Outputs are resized. pressureMoment, when
   // given, receives the total pressure moments s (N, see the top); the far field must then have
   // the pressure capability (GrandMobility::hasPressure(), else InvalidArgument naming it).
   Result solve(GrandMobility& farField, const NearFieldResistance& nearField, double viscosity,
                const DeviceBuffer<Real3>& force, const DeviceBuffer<Real3>& torque, const StrainRate& strainRate,
-               DeviceBuffer<Real3>& velocity, DeviceBuffer<Real3>& angularVelocity, DeviceBuffer<real>& stresslet,
+               double expansionRate, DeviceBuffer<Real3>& velocity, DeviceBuffer<Real3>& angularVelocity, DeviceBuffer<real>& stresslet,
                DeviceBuffer<real>* pressureMoment = nullptr);
 
   const Parameters& parameters() const { return parameters_; }
@@ -142,6 +153,8 @@ class StokesianDynamicsSolver {
   DeviceBuffer<double> outerBlockInverse_;     // 36 N + N: the 6x6 and stresslet parts of Eq. (59)
   DeviceBuffer<double> uw_, ft_, se_, xE_;     // NearFieldResistance's interleaved double vectors
   DeviceBuffer<double> nearPressure_;          // S^P,nf (N; only when pressure moments are requested)
+  DeviceBuffer<double> xC_;                    // -E_c per sphere (N; only with an expansion)
+  DeviceBuffer<real> isolatedMoment_, sourceRows_;  // s_iso (N) and 𝔐_s s_iso (11N), likewise
   DeviceBuffer<real> rhs_, y_, work_, work2_, g_;
   DeviceBuffer<int> failed_;                   // per sphere: which diagonal block was singular
 };

@@ -986,6 +986,25 @@ void SpectralEwaldFTS::pressureMoments(const real* in, real* out) {
   parallelFor(n, PressureRowToMoment{p.radii().data(), viscosity_, out}, p.system().stream());
 }
 
+void SpectralEwaldFTS::sourceFlows(const real* in, real* out) {
+  require(configured_, "SpectralEwaldFTS::sourceFlows before setConfiguration");
+  require(parameters_.pressure,
+          "SpectralEwaldFTS::sourceFlows: the pressure moment is off (set SpectralEwaldFTS::Parameters::pressure)");
+  require(in != out, "SpectralEwaldFTS::sourceFlows: input and output must be distinct");
+  const int n = particles_->size();
+  const GrandMobilitySegments g{n};
+  discardedRows_.resize(std::size_t(g.size()) + std::size_t(n));
+  discardedRows_.fillZero(particles_->system().stream());
+  const real* zero = discardedRows_.data();
+  const auto* F = reinterpret_cast<const Real3*>(zero + g.force());
+  const auto* T = reinterpret_cast<const Real3*>(zero + g.torque());
+  auto* U = reinterpret_cast<Real3*>(out + g.force());
+  auto* W = reinterpret_cast<Real3*>(out + g.torque());
+  real* P = discardedRows_.data() + g.size();
+  waveSpace(F, T, zero + g.stresslet(), U, W, out + g.stresslet(), false, in, P);
+  realSpace(F, T, zero + g.stresslet(), U, W, out + g.stresslet(), true, in, P);
+}
+
 void SpectralEwaldFTS::applyRealSpace(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
                                       const DeviceBuffer<real>& S, DeviceBuffer<Real3>& U, DeviceBuffer<Real3>& W,
                                       DeviceBuffer<real>& E) {

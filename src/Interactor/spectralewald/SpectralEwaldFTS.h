@@ -213,6 +213,10 @@ class SpectralEwaldFTS : public GrandMobility {
   bool hasPressure() const override { return parameters_.pressure; }
   // 4πa_i³p'(x_i) (N reals) from in = [F | T | S] (GrandMobility.h); needs Parameters::pressure.
   void pressureMoments(const real* in, real* out) override;
+  // The Q field of the sources `in` (N reals; GrandMobility.h) at the other spheres, with its Faxén
+  // operators; needs Parameters::pressure. One applyWithPressure with zero F, T, S (the pressure row
+  // computed and discarded).
+  void sourceFlows(const real* in, real* out) override;
 
   // The pressure option (Parameters::pressure; see the top): also the pressure moments Sp (N reals)
   // in, the pressure row P (N reals, -E∞) out; U, W, E as apply() plus the Q field of Sp.
@@ -271,7 +275,8 @@ class SpectralEwaldFTS : public GrandMobility {
   DeviceBuffer<int> rowCount_, rowStart_, column_, overlap_;
   DeviceBuffer<real> blocks_;
   DeviceBuffer<real> pressureBlocks_;  // pressure option: 17 per block, same pattern as blocks_
-  DeviceBuffer<real> discardedRows_;   // pressureMoments: the U, W, E rows it does not return (11N)
+  DeviceBuffer<real> discardedRows_;   // pressureMoments: the U, W, E rows it does not return (11N);
+                                       // sourceFlows: zero F, T, S (11N) and the discarded P (N)
 };
 
 }  // namespace stokesian
