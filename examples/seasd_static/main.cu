@@ -8,11 +8,10 @@
 //   * the high-frequency bulk viscosity (κ_s − κ₀)/η₀ = ⅓n⟨S^E⟩:I/(η₀ė), Eq. (84), from a uniform
 //     expansion ė with no forces (StokesianDynamicsSolver's expansion rate; the trace of the
 //     particle stresslet is minus the library's on-fluid pressure moment s); dilute limit (4/3)φ;
-//   * the sedimentation velocities per species under equal density (F₂/F₁ = λ³, Sec. 6.1.2), in
-//     the frame of zero mean fluid velocity (the k = 0 mode of the periodic far field), with the
-//     finite-size correction of Eqs. (82)–(83) for monodisperse suspensions (S(0) from
-//     Percus–Yevick, (1 − φ)⁴/(1 + 2φ)²); bidisperse values are reported uncorrected (the
-//     partial S_αβ(0) of polydisperse Percus–Yevick are not implemented);
+//   * the sedimentation velocities per species under equal density (F₂/F₁ = λ³, γ = 1, Sec. 6.1.2),
+//     in the frame of zero mean fluid velocity (the k = 0 mode of the periodic far field), with the
+//     finite-size corrections of Eqs. (82)–(83) (the partial S_αβ(0) of Percus–Yevick,
+//     io/HardSphereTheory.h);
 //   * the osmotic pressure Π/(nkT) = 1 − ⅓n⟨S^B⟩:I/(nkT), Eq. (85), by one SEASD Brownian step per
 //     configuration (the paper's "static" estimate, Sec. 6.2, Fig. 12), to compare with
 //     Carnahan–Starling (86) or BMCSL (87), which are printed alongside.
@@ -50,16 +49,6 @@ struct Average {
     return std::sqrt(std::max(0.0, (square / count - m * m) * count / (count - 1)) / count);
   }
 };
-
-// Eq. (87) (BMCSL; Carnahan–Starling (86) at λ = 1 or without large spheres): Π/(nkT) for volume
-// fractions y₁, y₂ and number fractions x₁, x₂ of a bidisperse suspension of size ratio λ.
-double bmcsl(double phi, double lambda, double y2, double x2) {
-  const double y1 = 1 - y2, x1 = 1 - x2;
-  const double delta = std::sqrt(y1 * y2) * std::sqrt(x1 * x2) * (lambda - 1) * (lambda - 1) / lambda;
-  const double z1 = delta * (1 + lambda) / std::sqrt(lambda), z2 = delta * (y1 * lambda + y2) / std::sqrt(lambda);
-  const double z3 = std::pow(std::cbrt(y1 * y1 * x1) + std::cbrt(y2 * y2 * x2), 3);
-  return (1 + phi + phi * phi - 3 * phi * (z1 + z2 * phi) - z3 * phi * phi * phi) / std::pow(1 - phi, 3);
-}
 
 void printAverage(const char* name, const Average& a) {
   std::printf(", \"%s\": %.5g, \"%s_error\": ", name, a.mean(), name);
@@ -194,14 +183,22 @@ int main(int argc, char** argv) {
       printAverage(("dr_" + k).c_str(), dr[s]);
       printAverage(("Us_" + k).c_str(), us[s]);
     }
-    if (species == 1) {
-      const double s0 = std::pow(1 - phi, 4) / std::pow(1 + 2 * phi, 2);
-      std::printf(", \"Us_1_corrected\": %.5g", us[0].mean() + correction * s0);
+    // Eqs. (82)–(83) with γ = 1: Δ_N U_{s,α} = correction U_{0,1} Σ_β √(x_β/x_α) λ_β³ S_αβ(0), λ₁ = 1,
+    // in units of the species' own U_{0,α} = λ_α² U_{0,1}.
+    const double volume = std::pow(double(suspension.boxLength), 3);
+    std::vector<double> speciesRadii = {1}, densities = {(n - suspension.large) / volume}, fractions = {x1};
+    if (species == 2) speciesRadii.push_back(lambda), densities.push_back(suspension.large / volume), fractions.push_back(x2);
+    const std::vector<double> S0 = percusYevickStructureFactorsAtZero(speciesRadii, densities);
+    for (int a = 0; a < species; ++a) {
+      double sum = 0;
+      for (int b = 0; b < species; ++b)
+        sum += std::sqrt(fractions[b] / fractions[a]) * std::pow(speciesRadii[b], 3) * S0[a * species + b];
+      std::printf(", \"Us_%d_corrected\": %.5g", a + 1, us[a].mean() + correction * sum / std::pow(speciesRadii[a], 2));
     }
     printAverage("eta_s_minus_1", viscosity);
     printAverage("kappa_s_minus_kappa_0", bulkViscosity);
     printAverage("Pi_B", osmotic);
-    std::printf(", \"Pi_%s\": %.5g", species == 1 ? "CS" : "BMCSL", bmcsl(phi, lambda, y2, x2));
+    std::printf(", \"Pi_%s\": %.5g", species == 1 ? "CS" : "BMCSL", bmcslPressure(phi, lambda, y2));
     std::printf(", \"device\": \"%s\"}\n", system.deviceName().c_str());
     std::fflush(stdout);
   }
