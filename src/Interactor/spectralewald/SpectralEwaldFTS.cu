@@ -758,13 +758,21 @@ void SpectralEwaldFTS::setConfiguration(ParticleData& particles, const Box& box,
   if (!same) {
     chosen_ = chooseParameters(box, n, amax);
     const int M = chosen_.grid, nxh = M / 2 + 1;
-    // pressure option: one more forward (the pressure moments) and one more inverse (the pressure row)
-    const int extra = parameters_.pressure ? 1 : 0;
-    const int inverseBatch = (parameters_.faxen == Faxen::hybrid ? 6 : 3) + extra;
-    grid_.resize(std::size_t(std::max(6, inverseBatch)) * M * M * M);
-    spectrum_.resize(std::size_t(std::max(6, inverseBatch)) * nxh * M * M);
-    forwardPlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::R2C, {M, M, M}, 3 + extra}, stream);
+    // Pressure option: one more forward (the pressure moments) and one more inverse (the pressure
+    // row), in plans of their own, so that the FTS products the SD solver iterates on keep the
+    // 3 + 6 (hybrid) transforms; both plan pairs share the buffers (the FTS slots come first).
+    const int inverseBatch = parameters_.faxen == Faxen::hybrid ? 6 : 3;
+    const int slots = std::max(6, inverseBatch + (parameters_.pressure ? 1 : 0));
+    grid_.resize(std::size_t(slots) * M * M * M);
+    spectrum_.resize(std::size_t(slots) * nxh * M * M);
+    forwardPlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::R2C, {M, M, M}, 3}, stream);
     inversePlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::C2R, {M, M, M}, inverseBatch}, stream);
+    forwardPressurePlan_.reset(), inversePressurePlan_.reset();
+    if (parameters_.pressure) {
+      forwardPressurePlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::R2C, {M, M, M}, 4}, stream);
+      inversePressurePlan_ =
+          std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::C2R, {M, M, M}, inverseBatch + 1}, stream);
+    }
     if (chosen_.imageSum) {
       list_.reset();  // the direct image loop needs none
     } else {
@@ -912,10 +920,11 @@ void SpectralEwaldFTS::waveSpace(const Real3* F, const Real3* T, const real* S, 
   const std::size_t points = std::size_t(M) * M * M;
   const bool hybrid = parameters_.faxen == Faxen::hybrid;
   grid_.fillZero(stream);
-  const bool pressure = parameters_.pressure;
+  // The pressure transforms only when the pressure moments go in or the pressure row comes out.
+  const bool pressure = parameters_.pressure && (sp || P);
   parallelFor(p.size(), SpreadFTS{g, p.positions().data(), p.radii().data(), F, T, S, grid_.data(), pressure ? sp : nullptr},
               stream);
-  forwardPlan_->forward(grid_.data(), spectrum_.data());
+  (pressure ? forwardPressurePlan_ : forwardPlan_)->forward(grid_.data(), spectrum_.data());
   const Real3 L = box_.lengths();
   const double volume = double(L.x) * L.y * L.z;
   const WaveMultiply multiply{spectrum_.data(),
@@ -933,7 +942,7 @@ void SpectralEwaldFTS::waveSpace(const Real3* F, const Real3* T, const real* S, 
                               pressure,
                               hybrid ? 6 : 3};
   parallelFor(modes, multiply, stream);
-  inversePlan_->inverse(spectrum_.data(), grid_.data());
+  (pressure ? inversePressurePlan_ : inversePlan_)->inverse(spectrum_.data(), grid_.data());
   parallelFor(p.size(),
               GatherFTS{g, p.positions().data(), p.radii().data(), grid_.data(),
                         hybrid ? grid_.data() + 3 * points : nullptr, add, U, W, E,

@@ -124,7 +124,9 @@
 //        p̂ = (3i/4) D k·Ĥ                  (the pressure row of F, S: Ĥ carries the source operators)
 //    one more inverse FFT (p), gathered as P_i = Σ_g p h/M³ (no receiver Faxén term in Eq. (28)).
 //    FFTs: 4 forward + 7 inverse (hybrid; 4 + 4 real-space approach). The paper counts 4 + 8; its
-//    split of the 8 is [gap]; here Q's velocity shares the G and G″ transforms.
+//    split of the 8 is [gap]; here Q's velocity shares the G and G″ transforms. Only the pressure
+//    products (applyWithPressure, pressureMoments, sourceFlows) pay for them: apply() and
+//    applySegments keep the 3 + 6 FTS transforms with the option on (separate FFT plans).
 //  * GrandMobility::pressureMoments (for the SD solver, seasd/StokesianDynamicsSolver.h): the
 //    interaction pressure moments 4πa_i³p'(x_i) = -(16/3)πηa_i³ P_i of Eq. (28), P the pressure row
 //    of [F; T; S] with zero pressure-moment input (the ordering rule); it costs one full
@@ -269,7 +271,8 @@ class SpectralEwaldFTS : public GrandMobility {
   int keyN_ = -1;
   double keyRadius_ = 0;
   std::unique_ptr<NeighbourList> list_;
-  std::unique_ptr<FFTPlan<real>> forwardPlan_, inversePlan_;
+  std::unique_ptr<FFTPlan<real>> forwardPlan_, inversePlan_;                  // the FTS transforms
+  std::unique_ptr<FFTPlan<real>> forwardPressurePlan_, inversePressurePlan_;  // pressure option: 4 + 7 (hybrid)
   DeviceBuffer<real> grid_;               // 6 M³ reals (H, then G and G″); pressure: 7 (hybrid: H, s; G, G″, p)
   DeviceBuffer<Complex<real>> spectrum_;  // the same number of (M/2+1) M² mode blocks
   DeviceBuffer<int> rowCount_, rowStart_, column_, overlap_;
