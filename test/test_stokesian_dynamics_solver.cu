@@ -858,6 +858,40 @@ constexpr StokesianDynamicsSolver::InnerPreconditioner innerPreconditioners[2] =
 // periodic: the sheared bidisperse N = 30 suspension with Spectral Ewald) solved with either inner
 // preconditioner: the same solution (to the tolerance, and each against the dense direct solve),
 // and IC0 needs no more inner iterations than block-Jacobi. Plain IC0 exists here (no shift).
+// The IC0 factor is kept per near-field assembly: one solver used for configuration A, then B (moved
+// and re-assembled), then B again does exactly the inner iterations of a fresh solver on B (a
+// stale factor of A would still converge, with other counts), and the same answer.
+TEST(StokesianDynamicsSolver, IncompleteCholeskyFactorFollowsTheAssembly) {
+  System system{System::Parameters{3, 0, "warning"}};
+  StokesianDynamicsSolver::Parameters sp = withInnerPreconditioner(StokesianDynamicsSolver::Parameters{},
+                                                                   StokesianDynamicsSolver::InnerPreconditioner::incompleteCholesky);
+  sp.tolerance = doublePrecision ? 1e-8 : 1e-4;
+  const double eta = 1.1;
+  const int n = 16;
+  ParticleData particles(system, n);
+  NearFieldResistance near(particles);
+  const Problem pr = randomProblem(n, 37);
+  DeviceBuffer<Real3> F(pr.force), T(pr.torque), U, W, U2, W2;
+  DeviceBuffer<real> S, S2;
+  StokesianDynamicsSolver reused(particles, sp);
+  jitteredLattice(particles, 41);
+  near.assemble(Box::periodic(300), eta);
+  DenseGrandMobility far(particles, eta);
+  reused.solve(far, near, eta, F, T, pr.strain, 0, U, W, S);
+  jitteredLattice(particles, 43);
+  near.assemble(Box::periodic(300), eta);
+  far.setConfiguration(particles, eta);
+  const StokesianDynamicsSolver::Result onB = reused.solve(far, near, eta, F, T, pr.strain, 0, U, W, S);
+  const StokesianDynamicsSolver::Result again = reused.solve(far, near, eta, F, T, pr.strain, 0, U2, W2, S2);
+  StokesianDynamicsSolver fresh(particles, sp);
+  const StokesianDynamicsSolver::Result freshOnB = fresh.solve(far, near, eta, F, T, pr.strain, 0, U2, W2, S2);
+  EXPECT_EQ(onB.innerIterations, freshOnB.innerIterations);
+  EXPECT_EQ(again.innerIterations, freshOnB.innerIterations);
+  EXPECT_EQ(onB.outerIterations, freshOnB.outerIterations);
+  const std::vector<Real3> u = U.toHost(), u2 = U2.toHost();
+  for (int i = 0; i < n; ++i) EXPECT_LE(std::sqrt(double(norm2(u[i] - u2[i]))), 1e-5 * std::sqrt(double(norm2(u[i])))) << i;
+}
+
 TEST(StokesianDynamicsSolver, IncompleteCholeskyInnerSolvesGiveTheBlockJacobiSolution) {
   System system{System::Parameters{3, 0, "warning"}};
   StokesianDynamicsSolver::Parameters sp;

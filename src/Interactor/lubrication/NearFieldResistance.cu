@@ -1,6 +1,7 @@
 #include "Interactor/lubrication/NearFieldResistance.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "core/ParticleData.h"
@@ -248,6 +249,8 @@ void NearFieldResistance::assemble(const Box& box, double viscosity) {
               stream);
   assembled_ = true;
   assembledStorageVersion_ = p.storageVersion();
+  static std::atomic<std::uint64_t> nextAssemblyId{1};
+  assemblyId_ = nextAssemblyId++;
 }
 
 bool NearFieldResistance::isAssembled() const {

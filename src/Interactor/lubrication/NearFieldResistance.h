@@ -452,6 +452,9 @@ class NearFieldResistance {
   // order (the positions are the caller's business), and that assembly's geometry and viscosity.
   const ParticleData& particles() const { return *particles_; }
   bool isAssembled() const;
+  // A process-wide unique id of the last assemble() (0 before the first): consumers that derive
+  // data from the matrix (the SD solver's IC0 factor) redo it only when this changed.
+  std::uint64_t assemblyId() const { return assemblyId_; }
   lubrication::NearFieldGeometry geometry() const;
   double viscosity() const { return viscosity_; }
   bool subtractsFarField() const { return parameters_.subtractFarField; }
@@ -465,6 +468,7 @@ class NearFieldResistance {
   std::int64_t blocks_ = 0;
   bool assembled_ = false;
   std::uint64_t assembledStorageVersion_ = 0;
+  std::uint64_t assemblyId_ = 0;
   Box box_ = Box::open();
   double viscosity_ = 0;
   DeviceBuffer<int> rowCount_, rowStart_, column_;

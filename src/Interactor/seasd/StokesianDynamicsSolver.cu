@@ -325,8 +325,11 @@ void StokesianDynamicsSolver::prepare(const NearFieldResistance& nearField, doub
     require(false, "StokesianDynamicsSolver: the ", kind == 1 ? "near-field block R^nf_ii + lambda I" : "preconditioner block",
             " of particle ", p.ids().toHost()[i], " is singular (lambda = ", lambda_, ")");
   }
-  if (incompleteCholesky_) {
-    // The factor of this configuration's R̃ = R^nf_FU + λI (its block rows are the storage order).
+  const FactorKey key{nearField.assemblyId(), lambda_};
+  if (incompleteCholesky_ && !(key == factorKey_)) {
+    // The factor of this configuration's R̃ = R^nf_FU + λI (its block rows are the storage order),
+    // kept while the same assembly is solved again (SEASD's deterministic and first Brownian
+    // solves share X⁰).
     const lubrication::NearFieldMatrixView m = nearField.view();
     const BlockSparseMatrix6View fu{n, m.rowStart, m.column, m.fu};
     try {
@@ -341,6 +344,10 @@ void StokesianDynamicsSolver::prepare(const NearFieldResistance& nearField, doub
     if (result.incompleteCholeskyShift > 0)
       log(LogLevel::Debug, "StokesianDynamicsSolver: IC0 of R^nf_FU + lambda I broke down; factorised with lambda_IC = ",
           result.incompleteCholeskyShift);
+    factorKey_ = key;
+    factorShift_ = result.incompleteCholeskyShift;
+  } else if (incompleteCholesky_) {
+    result.incompleteCholeskyShift = factorShift_;
   }
 }
 

@@ -22,8 +22,8 @@
 // product and one inner solve with R̃ (GMRES, right-preconditioned by Parameters::innerPreconditioner:
 // blockJacobi, the 6x6 diagonal blocks of R̃ inverted; or incompleteCholesky, the paper's choice,
 // block IC0 of R̃ after reverse Cuthill–McKee ordering [74], utils/BlockIncompleteCholesky.h,
-// factorised once per solve() (RCM and levels on the host from R̃'s pattern, the numbers on the
-// device) and applied by level-scheduled triangular solves); two more inner solves (R̃⁻¹G, and x
+// factorised once per assembly of the near field (RCM and levels on the host from R̃'s pattern, the
+// numbers on the device) and applied by level-scheduled triangular solves); two more inner solves (R̃⁻¹G, and x
 // at the end) and one more 𝔐 product (the right-hand side).
 // IC0 breakdown (Sec. 4.1: IC0 may break down for strongly anisotropic structure, even after RCM;
 // the paper's cures are a larger λ or an IC0 threshold λ_IC): plain IC0 of R̃ is tried first; at a
@@ -74,6 +74,7 @@
 // solvers; a singular diagonal block of R̃ or of the preconditioner is an InvalidArgument naming
 // the particle.
 #include <array>
+#include <cstdint>
 #include <memory>
 
 #include "utils/Buffer.h"
@@ -149,6 +150,15 @@ class StokesianDynamicsSolver {
   double lambda_ = 0;
   std::unique_ptr<FlexibleGMRES> outer_, inner_;
   std::unique_ptr<BlockIncompleteCholesky> incompleteCholesky_;  // when selected
+  // Which R̃ the IC0 factor is of: the near field's assembly (NearFieldResistance::assemblyId) and λ
+  // (factorised once per assembly, not once per solve).
+  struct FactorKey {
+    std::uint64_t assembly = 0;
+    double lambda = 0;
+    bool operator==(const FactorKey& o) const { return assembly == o.assembly && lambda == o.lambda; }
+  };
+  FactorKey factorKey_;
+  double factorShift_ = 0;
   DeviceBuffer<double> nearDiagonalInverse_;   // 36 N: (R̃_ii)⁻¹, row-major
   DeviceBuffer<double> outerBlockInverse_;     // 36 N + N: the 6x6 and stresslet parts of Eq. (59)
   DeviceBuffer<double> uw_, ft_, se_, xE_;     // NearFieldResistance's interleaved double vectors
