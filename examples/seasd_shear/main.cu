@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   std::fprintf(out, "# time");
   for (const char* name : SuspensionStress::names()) std::fprintf(out, " %s", name);
   for (const char* name : SuspensionStress::names()) std::fprintf(out, " mean_%s error_%s", name, name);
-  std::fprintf(out, "\n# eta/eta0, Pi/(n kT), N1 and N2/(eta0 gammadot); phi = %g, lambda = %g, y2 = %g, Pe = %g, "
+  std::fprintf(out, "\n# eta/eta0, Pi_B/(n kT), Pi_E, Pi_P, N1 and N2/(eta0 gammadot) (/(n kT) at Pe = 0); phi = %g, lambda = %g, y2 = %g, Pe = %g, "
                "model %s, dt = %g\n", phi, lambda, y2, peclet, model.c_str(), double(dt));
   std::FILE* msdFile = std::fopen("seasd_shear_msd.dat", "w");
   std::fprintf(msdFile, "# time msd_y msd_z (all) then per species type 0, 1: msd_y msd_z\n");

@@ -92,13 +92,15 @@ void SuspensionStress::sample(StokesianDynamics& integrator, ParticleData& parti
       o.etaP = p[0][1] / volume / (eta * shear);
     }
     const double pressureUnit = kT > 0 ? nkT : std::numeric_limits<double>::quiet_NaN();
-    o.piE = -trace(e) / 3 / volume / pressureUnit;
+    // The flow-driven parts scale with η₀γ̇ under shear (SEASD Figs. 15-16), the Brownian one with nkT.
+    const double flowUnit = shear != 0 ? eta * shear : pressureUnit;
+    o.piE = -trace(e) / 3 / volume / flowUnit;
     o.piB = (shareOfIdeal * nkT - trace(b) / 3 / volume) / pressureUnit;
-    o.piP = -trace(p) / 3 / volume / pressureUnit;
+    o.piP = -trace(p) / 3 / volume / flowUnit;
     Tensor total{};
     for (int a = 0; a < 3; ++a)
       for (int c = 0; c < 3; ++c) total[a][c] = (e[a][c] + b[a][c] + p[a][c]) / volume;
-    const double normalUnit = shear != 0 ? eta * shear : pressureUnit;
+    const double normalUnit = flowUnit;
     o.n1 = (total[0][0] - total[1][1]) / normalUnit;
     o.n2 = (total[1][1] - total[2][2]) / normalUnit;
   }

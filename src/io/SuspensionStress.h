@@ -14,8 +14,8 @@
 //     N₁ = Σ_xx − Σ_yy,  N₂ = Σ_yy − Σ_zz  of the particle stress n(⟨S^E⟩ + ⟨S^P⟩ + ⟨S^B⟩)    (92)
 // (the solvent 2η₀E∞ and −p I add nothing to N₁, N₂), each also per species (the species' share
 // of the sum, so the fractions of Eqs. (93)–(94) are ratios of these). Viscosities are reported
-// as η/η₀, pressures divided by n kT, N₁, N₂ by η₀γ̇. Under no shear the viscosities are not
-// defined and are reported as 0.
+// as η/η₀; Π^B divided by n kT; Π^E, Π^P, N₁, N₂ by η₀γ̇ under shear (the paper's scalings, Figs.
+// 15-16), by n kT without. Under no shear the viscosities are not defined and are reported as 0.
 //
 // Averages: every sample is kept; the error bar of a mean is the standard error over
 // `blocks` contiguous blocks of equal length (block averaging, so that correlated samples do
@@ -34,7 +34,7 @@ class SuspensionStress {
   // The observables of one sample, for all particles ([0]) and per species (type t at [t + 1]).
   struct Observables {
     double etaE = 0, etaB = 0, etaP = 0;  // η^X / η₀
-    double piE = 0, piB = 0, piP = 0;     // Π^X / (n kT); Π^B includes the ideal 1
+    double piE = 0, piB = 0, piP = 0;     // Π^B / (n kT), including the ideal 1; Π^E, Π^P / (η₀ γ̇) (/ (n kT) without shear)
     double n1 = 0, n2 = 0;                // N₁, N₂ / (η₀ γ̇) (/ (n kT) without shear)
   };
   static constexpr int observableCount = 8;
