@@ -30,14 +30,15 @@ fi
 # benchmark has a time cap, so that one slow case cannot eat the whole device session; the
 # issues' headline benchmarks come first.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  for b in benchmark_pse:120 benchmark_dpstokes:120 benchmark_lubrication:90 benchmark_bd:40 benchmark_pair_forces:30; do
+  # Caps sum to ~520 s, inside one 600 s device call.
+  for b in benchmark_pse:90 benchmark_dpstokes:90 benchmark_lubrication:60 benchmark_bd:30 benchmark_pair_forces:20; do
     [ -x "$build/examples/${b%%:*}" ] && timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/benchmarks.json"
   done
-  [ -x "$build/examples/benchmark_se_fts" ] && timeout 120 "$build/examples/benchmark_se_fts" --max-n 1000000 --reps 3 \
+  [ -x "$build/examples/benchmark_se_fts" ] && timeout 90 "$build/examples/benchmark_se_fts" --max-n 1000000 --reps 3 \
     --max-reference-n 30000 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
-  [ -x "$build/examples/benchmark_seasd" ] && timeout 150 "$build/examples/benchmark_seasd" --steps 20 --max-seconds 40 \
+  [ -x "$build/examples/benchmark_seasd" ] && timeout 100 "$build/examples/benchmark_seasd" --steps 20 --max-seconds 30 \
     --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
-  [ -x "$build/examples/benchmark_seasd" ] && timeout 60 "$build/examples/benchmark_seasd" --min-n 1000 --max-n 10000 \
+  [ -x "$build/examples/benchmark_seasd" ] && timeout 40 "$build/examples/benchmark_seasd" --min-n 1000 --max-n 10000 \
     --steps 10 --model full --inner ic0 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
 fi
 pse=$build/examples/benchmark_pse
