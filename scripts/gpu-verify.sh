@@ -27,17 +27,18 @@ if [ "$stage" = all ] || [ "$stage" = tests ]; then
   grep -E "tests passed|tests failed|Failed|\*\*\*" "$out/ctest.log" | tail -30
 fi
 # Every JSON line goes to one file per stage (the device tool returns at most 8 files). Each
-# benchmark has a time cap, so that one slow case cannot eat the whole device session; the
-# issues' headline benchmarks come first.
+# benchmark has a time cap, so that one slow case cannot eat the whole device session.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  # Caps sum to ~520 s, inside one 600 s device call.
-  for b in benchmark_pse:90 benchmark_dpstokes:90 benchmark_lubrication:60 benchmark_bd:30 benchmark_pair_forces:20; do
-    [ -x "$build/examples/${b%%:*}" ] && timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/benchmarks.json"
-  done
+  # Caps sum to ~520 s, inside one 600 s device call; ordered by what the open issues lack most
+  # (#5 SE table, #7 SEASD table, #4 DP-FCM, #3 PSE, then the rest), so a call cut short by the
+  # device budget still brings the first ones back.
   [ -x "$build/examples/benchmark_se_fts" ] && timeout 90 "$build/examples/benchmark_se_fts" --max-n 1000000 --reps 3 \
     --max-reference-n 30000 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
   [ -x "$build/examples/benchmark_seasd" ] && timeout 100 "$build/examples/benchmark_seasd" --steps 20 --max-seconds 30 \
     --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
+  for b in benchmark_dpstokes:90 benchmark_pse:90 benchmark_lubrication:60 benchmark_bd:30 benchmark_pair_forces:20; do
+    [ -x "$build/examples/${b%%:*}" ] && timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/benchmarks.json"
+  done
   [ -x "$build/examples/benchmark_seasd" ] && timeout 40 "$build/examples/benchmark_seasd" --min-n 1000 --max-n 10000 \
     --steps 10 --model full --inner ic0 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
 fi
