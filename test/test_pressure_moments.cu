@@ -2,9 +2,9 @@
 // double precision. The papers that tabulate these functions (Jeffrey, Morris & Brady, Phys.
 // Fluids A 5, 2317 (1993); Khair, Swaroop & Brady, Phys. Fluids 18, 043102 (2006)) were not
 // available, so there are NO published values here. The references are independent of the series:
-//  * a numerical axisymmetric multipole solution written here (Lamb's singular solutions about each
-//    sphere, boundary data projected on Legendre modes by Gauss quadrature, dense linear solve),
-//    itself checked against JO84's X^A_11 / X^A_12 from ResistanceFunctions;
+//  * a numerical axisymmetric multipole solution (test/reference/AxisymmetricSpheres.h: Lamb's
+//    singular solutions about each sphere, boundary data projected on Legendre modes by Gauss
+//    quadrature, dense linear solve), itself checked against JO84's X^A_11 / X^A_12 from ResistanceFunctions;
 //  * the definition: the trace moment -oint x.sigma.n dS integrated over the sphere surface with
 //    the full two-sphere stress (finite-difference velocity gradient), which checks the exact
 //    identity S_a = -(16/3) pi mu a^3 E + 4 pi a^3 p_b(x_a) behind the series (SEASD Eq. 28);
@@ -21,6 +21,7 @@
 
 #include "Interactor/lubrication/PressureMomentFunctions.h"
 #include "Interactor/lubrication/ResistanceFunctions.h"
+#include "reference/AxisymmetricSpheres.h"
 
 using namespace stokesian::lubrication;
 
@@ -29,206 +30,14 @@ namespace {
 constexpr double pi = 3.14159265358979323846;
 constexpr double mu = 1.0;
 
-void legendre(int N, double x, std::vector<double>& P, std::vector<double>& dP) {
-  P.assign(N + 1, 0.0); dP.assign(N + 1, 0.0);
-  P[0] = 1; if (N >= 1) { P[1] = x; dP[1] = 1; }
-  for (int n = 1; n < N; ++n) {
-    P[n + 1] = ((2 * n + 1) * x * P[n] - n * P[n - 1]) / (n + 1);
-    dP[n + 1] = dP[n - 1] + (2 * n + 1) * P[n];
-  }
-}
-
-void gaussLegendre(int m, std::vector<double>& xs, std::vector<double>& ws) {
-  xs.clear(); ws.clear();
-  std::vector<double> P, dP;
-  for (int i = 1; i <= m; ++i) {
-    double x = std::cos(pi * (i - 0.25) / (m + 0.5));
-    for (int it = 0; it < 100; ++it) {
-      legendre(m, x, P, dP);
-      const double dx = P[m] / dP[m];
-      x -= dx;
-      if (std::fabs(dx) < 1e-16) break;
-    }
-    legendre(m, x, P, dP);
-    xs.push_back(x); ws.push_back(2 / ((1 - x * x) * dP[m] * dP[m]));
-  }
-}
-
-// Axisymmetric two-sphere Stokes solver: sphere k (radius a[k]) centred at z = zc[k] on the axis.
-// Disturbance = sum over spheres and n = 1..N of A_n (Lamb pressure term, p = A r^-n-1 P_n) and
-// B_n (potential term, Phi = B r^-n-1 P_n), plus optional point sources (flow of SEASD Eq. 24).
-struct AxisymmetricTwoSphere {
-  double a[2], zc[2];
-  int N;
-  std::vector<double> A[2], B[2];
-  double source[2] = {0, 0};  // v = source_k (x - x_k)/|x - x_k|^3
-
-  AxisymmetricTwoSphere(double a1, double a2, double r, int n) : a{a1, a2}, zc{0, r}, N(n) {}
-
-  // (u_rho, u_z) of a unit basis term (kind 0: pressure, 1: potential) at local (rho, z).
-  static void basis(int kind, int n, double rho, double z, const std::vector<double>& P,
-                    const std::vector<double>& dP, double& vr, double& vz) {
-    const double r = std::hypot(rho, z), c = z / r, s = rho / r;
-    const double dth = -s * dP[n];
-    double ur, ut;
-    if (kind == 1) {
-      ur = -(n + 1) * std::pow(r, -n - 2) * P[n]; ut = std::pow(r, -n - 2) * dth;
-    } else {
-      const double al = (2.0 - n) / (2 * mu * n * (2 * n - 1)), be = (n + 1.0) / (mu * n * (2 * n - 1));
-      ur = std::pow(r, -n) * P[n] * (-(n + 1) * al + be); ut = al * std::pow(r, -n) * dth;
-    }
-    vr = ur * s + ut * c; vz = ur * c - ut * s;
-  }
-
-  void velocity(double rho, double z, double& vr, double& vz) const {
-    vr = vz = 0;
-    std::vector<double> P, dP;
-    for (int k = 0; k < 2; ++k) {
-      const double zl = z - zc[k], r = std::hypot(rho, zl);
-      legendre(N, zl / r, P, dP);
-      for (int n = 1; n <= N; ++n) {
-        double br, bz;
-        basis(0, n, rho, zl, P, dP, br, bz); vr += A[k][n] * br; vz += A[k][n] * bz;
-        basis(1, n, rho, zl, P, dP, br, bz); vr += B[k][n] * br; vz += B[k][n] * bz;
-      }
-      const double r3 = r * r * r;
-      vr += source[k] * rho / r3; vz += source[k] * zl / r3;
-    }
-  }
-
-  double pressureOf(int k, double rho, double z) const {
-    const double zl = z - zc[k], r = std::hypot(rho, zl);
-    std::vector<double> P, dP;
-    legendre(N, zl / r, P, dP);
-    double p = 0;
-    for (int n = 1; n <= N; ++n) p += A[k][n] * std::pow(r, -n - 1) * P[n];
-    return p;
-  }
-
-  // target(k, rho, z_local, vr, vz): required disturbance velocity on sphere k (minus the sources).
-  void solve(const std::function<void(int, double, double, double&, double&)>& target) {
-    std::vector<double> xs, ws;
-    gaussLegendre(2 * N + 8, xs, ws);
-    const int nq = int(xs.size());
-    std::vector<std::vector<double>> LP(nq), LdP(nq);
-    for (int i = 0; i < nq; ++i) legendre(N, xs[i], LP[i], LdP[i]);
-    auto idx = [&](int k, int kind, int n) { return (k * 2 + kind) * N + (n - 1); };
-    const int M = 4 * N;
-    // Response (A, B) of sphere k to surface data (radial ur_i, tangential ut_i at the nodes).
-    auto respond = [&](int k, const std::vector<double>& ur, const std::vector<double>& ut, double* outA, double* outB) {
-      for (int n = 1; n <= N; ++n) {
-        double gr = 0, gt = 0;
-        for (int i = 0; i < nq; ++i) {
-          const double s = std::sqrt(1 - xs[i] * xs[i]);
-          gr += (2 * n + 1) / 2.0 * ws[i] * ur[i] * LP[i][n];
-          gt += (2 * n + 1) / (2.0 * n * (n + 1)) * ws[i] * ut[i] * (-s * LdP[i][n]);
-        }
-        const double An = std::pow(a[k], n) * mu * n * (2 * n - 1) / (n + 1) * (gr + (n + 1) * gt);
-        outA[n - 1] = An;
-        outB[n - 1] = (gt - (2.0 - n) / (2 * mu * n * (2 * n - 1)) * An * std::pow(a[k], -n)) * std::pow(a[k], n + 2);
-      }
-    };
-    std::vector<double> Mat(std::size_t(M) * (M + 1), 0.0);
-    auto at = [&](int i, int j) -> double& { return Mat[std::size_t(i) * (M + 1) + j]; };
-    std::vector<double> ur(nq), ut(nq), oA(N), oB(N);
-    for (int k = 0; k < 2; ++k) {
-      // right-hand side
-      for (int i = 0; i < nq; ++i) {
-        const double x = xs[i], s = std::sqrt(1 - x * x);
-        double vr, vz;
-        target(k, a[k] * s, a[k] * x, vr, vz);
-        ur[i] = vr * s + vz * x; ut[i] = vr * x - vz * s;
-      }
-      respond(k, ur, ut, oA.data(), oB.data());
-      for (int n = 1; n <= N; ++n) { at(idx(k, 0, n), M) = oA[n - 1]; at(idx(k, 1, n), M) = oB[n - 1]; }
-      // coupling to the other sphere's basis
-      const int o = 1 - k;
-      std::vector<std::vector<double>> vur(2 * N, std::vector<double>(nq)), vut(2 * N, std::vector<double>(nq));
-      std::vector<double> P, dP;
-      for (int i = 0; i < nq; ++i) {
-        const double x = xs[i], s = std::sqrt(1 - x * x);
-        const double rho = a[k] * s, zl = a[k] * x + zc[k] - zc[o];
-        legendre(N, zl / std::hypot(rho, zl), P, dP);
-        for (int kind = 0; kind < 2; ++kind)
-          for (int n = 1; n <= N; ++n) {
-            double vr, vz;
-            basis(kind, n, rho, zl, P, dP, vr, vz);
-            vur[kind * N + n - 1][i] = vr * s + vz * x; vut[kind * N + n - 1][i] = vr * x - vz * s;
-          }
-      }
-      for (int kind = 0; kind < 2; ++kind)
-        for (int n = 1; n <= N; ++n) {
-          respond(k, vur[kind * N + n - 1], vut[kind * N + n - 1], oA.data(), oB.data());
-          for (int m = 1; m <= N; ++m) {
-            at(idx(k, 0, m), idx(o, kind, n)) += oA[m - 1];
-            at(idx(k, 1, m), idx(o, kind, n)) += oB[m - 1];
-          }
-        }
-    }
-    for (int i = 0; i < M; ++i) at(i, i) += 1;
-    // Rescale the unknowns by their natural size (A ~ a^n, B ~ a^(n+2)): D^-1 (I + T) D y = D^-1 b.
-    std::vector<double> D(M);
-    for (int k = 0; k < 2; ++k)
-      for (int n = 1; n <= N; ++n) { D[idx(k, 0, n)] = std::pow(a[k], n); D[idx(k, 1, n)] = std::pow(a[k], n + 2); }
-    for (int i = 0; i < M; ++i) {
-      for (int j = 0; j < M; ++j) at(i, j) *= D[j] / D[i];
-      at(i, M) /= D[i];
-    }
-    for (int c = 0; c < M; ++c) {  // Gaussian elimination with partial pivoting
-      int piv = c;
-      for (int i = c + 1; i < M; ++i) if (std::fabs(at(i, c)) > std::fabs(at(piv, c))) piv = i;
-      if (piv != c) for (int j = 0; j <= M; ++j) std::swap(at(c, j), at(piv, j));
-      for (int i = c + 1; i < M; ++i) {
-        const double f = at(i, c) / at(c, c);
-        if (f != 0) for (int j = c; j <= M; ++j) at(i, j) -= f * at(c, j);
-      }
-    }
-    std::vector<double> x(M);
-    for (int i = M - 1; i >= 0; --i) {
-      double v = at(i, M);
-      for (int j = i + 1; j < M; ++j) v -= at(i, j) * x[j];
-      x[i] = v / at(i, i);
-    }
-    for (int i = 0; i < M; ++i) x[i] *= D[i];
-    for (int k = 0; k < 2; ++k) {
-      A[k].assign(N + 1, 0.0); B[k].assign(N + 1, 0.0);
-      for (int n = 1; n <= N; ++n) { A[k][n] = x[idx(k, 0, n)]; B[k][n] = x[idx(k, 1, n)]; }
-    }
-  }
-
-  // Force on sphere k along +z (Lamb: F = -4 pi grad(r^3 p_{-2})).
-  double force(int k) const { return -4 * pi * A[k][1]; }
-  // S_k = -oint (x - x_k).sigma.n dS = -(16/3) pi mu a^3 E_own + 4 pi a^3 p_other(x_k).
-  double pressureMomentViaIdentity(int k, double ownExpansion) const {
-    return -16.0 / 3 * pi * mu * std::pow(a[k], 3) * ownExpansion + 4 * pi * std::pow(a[k], 3) * pressureOf(1 - k, 0, zc[k]);
-  }
-  // The same by integrating -x.sigma.n = -a(-p + 2 mu du_r/dr) over the surface (FD in r).
-  double pressureMomentDirect(int k) const {
-    std::vector<double> xs, ws;
-    gaussLegendre(48, xs, ws);
-    const double h = 1e-5;
-    double S = 0;
-    for (std::size_t i = 0; i < xs.size(); ++i) {
-      const double x = xs[i], s = std::sqrt(1 - x * x);
-      auto urad = [&](double r) {
-        double vr, vz;
-        velocity(r * s, r * x + zc[k], vr, vz);
-        return vr * s + vz * x;
-      };
-      const double dur = (urad(a[k] + h) - urad(a[k] - h)) / (2 * h);
-      const double p = pressureOf(0, a[k] * s, a[k] * x + zc[k]) + pressureOf(1, a[k] * s, a[k] * x + zc[k]);
-      S += ws[i] * 2 * pi * a[k] * a[k] * (-a[k] * (-p + 2 * mu * dur));
-    }
-    return S;
-  }
-};
+using stokesian::reference::AxisymmetricSpheres;
 
 enum class Data { Translation, Strain, Expansion };
 
 // Solve with unit data on sphere `on` (U = +z; d.E.d = 1 with E = diag(-1/2, -1/2, 1); div v = 1).
-AxisymmetricTwoSphere solveProblem(double lambda, double s, int N, Data data, int on) {
+AxisymmetricSpheres solveProblem(double lambda, double s, int N, Data data, int on) {
   const double a1 = 1, a2 = lambda, r = s * (a1 + a2) / 2;
-  AxisymmetricTwoSphere sol(a1, a2, r, N);
+  AxisymmetricSpheres sol({a1, a2}, {0, r}, N);
   std::function<void(int, double, double, double&, double&)> target;
   if (data == Data::Translation) {
     target = [on](int k, double, double, double& vr, double& vz) { vr = 0; vz = (k == on) ? 1.0 : 0.0; };
@@ -252,7 +61,7 @@ AxisymmetricTwoSphere solveProblem(double lambda, double s, int N, Data data, in
 }
 
 // The scalar of sphere 1 that a problem gives, in the header's normalisation.
-double scalarFromSolver(const AxisymmetricTwoSphere& sol, Data data, int on, int sphere) {
+double scalarFromSolver(const AxisymmetricSpheres& sol, Data data, int on, int sphere) {
   const double S = sol.pressureMomentViaIdentity(sphere, (data == Data::Expansion && on == sphere) ? 1.0 : 0.0);
   const double L = sol.a[sphere] + sol.a[on];
   switch (data) {
@@ -276,7 +85,7 @@ TEST(PressureMoments, IndependentSolverReproducesJeffreyOnishiForces) {
   for (double lam : {1.0, 2.0, 0.5}) {
     TwoSphereResistance R(lam, 120);
     for (double s : {2.5, 3.0, 4.0}) {
-      const AxisymmetricTwoSphere sol = solveProblem(lam, s, 40, Data::Translation, 0);
+      const AxisymmetricSpheres sol = solveProblem(lam, s, 40, Data::Translation, 0);
       const double a1 = 1, a2 = lam;
       // JO84: force on the fluid F_1 = 6 pi mu a1 X^A_11 U1, F_2 = 3 pi mu (a1+a2) X^A_21 U1.
       EXPECT_NEAR(-sol.force(0) / (6 * pi * mu * a1), R.value(Scalar::XA11, s), 1e-7) << lam << " " << s;
@@ -289,7 +98,7 @@ TEST(PressureMoments, IndependentSolverReproducesJeffreyOnishiForces) {
 TEST(PressureMoments, ExactIdentityMatchesSurfaceIntegralOfTraction) {
   // S = -oint x.sigma.n dS over the sphere, with the full two-sphere field, against (*) of the header.
   for (Data data : {Data::Translation, Data::Strain, Data::Expansion}) {
-    const AxisymmetricTwoSphere sol = solveProblem(2.0, 2.6, 30, data, 0);
+    const AxisymmetricSpheres sol = solveProblem(2.0, 2.6, 30, data, 0);
     for (int k = 0; k < 2; ++k) {
       const double own = (data == Data::Expansion && k == 0) ? 1.0 : 0.0;
       const double viaIdentity = sol.pressureMomentViaIdentity(k, own), direct = sol.pressureMomentDirect(k);
@@ -297,7 +106,7 @@ TEST(PressureMoments, ExactIdentityMatchesSurfaceIntegralOfTraction) {
     }
   }
   // Isolated sphere in a uniform expansion: S = -(16/3) pi mu a^3 E (SEASD, below Eq. 25).
-  const AxisymmetricTwoSphere far = solveProblem(1.0, 400.0, 6, Data::Expansion, 0);
+  const AxisymmetricSpheres far = solveProblem(1.0, 400.0, 6, Data::Expansion, 0);
   EXPECT_NEAR(far.pressureMomentDirect(0), -16.0 / 3 * pi * mu, 1e-6);
 }
 
@@ -307,7 +116,7 @@ void compareWithSolver(const SolverCase& c, int order) {
   TwoSpherePressureMoments R(c.lambda, order), Rinv(1 / c.lambda, order);
   for (Data data : {Data::Translation, Data::Strain, Data::Expansion}) {
     // data on sphere 1: S_1 gives X_11(lambda); S_2 gives X_21(lambda) = -+X_12(1/lambda).
-    const AxisymmetricTwoSphere on1 = solveProblem(c.lambda, c.s, c.N, data, 0);
+    const AxisymmetricSpheres on1 = solveProblem(c.lambda, c.s, c.N, data, 0);
     const double sign21 = data == Data::Translation ? -1.0 : 1.0;
     const PressureScalar f11 = scalarFor(data, false), f12 = scalarFor(data, true);
     const double v11 = R.value(f11, c.s), v21 = sign21 * Rinv.value(f12, c.s);
@@ -316,7 +125,7 @@ void compareWithSolver(const SolverCase& c, int order) {
     EXPECT_NEAR(scalarFromSolver(on1, data, 0, 1), v21, c.tol * std::fmax(1.0, std::fabs(v21)))
         << pressureScalarName(f12) << "(1/lambda) lambda " << c.lambda << " s " << c.s;
     // data on sphere 2: S_1 gives X_12(lambda).
-    const AxisymmetricTwoSphere on2 = solveProblem(c.lambda, c.s, c.N, data, 1);
+    const AxisymmetricSpheres on2 = solveProblem(c.lambda, c.s, c.N, data, 1);
     const double v12 = R.value(f12, c.s);
     EXPECT_NEAR(scalarFromSolver(on2, data, 1, 0), v12, c.tol * std::fmax(1.0, std::fabs(v12)))
         << pressureScalarName(f12) << " lambda " << c.lambda << " s " << c.s;
@@ -368,8 +177,8 @@ TEST(PressureMoments, ReciprocityForceInExpansionEqualsTranslationPressureMoment
     for (double s : {2.4, 3.0}) {
       TwoSpherePressureMoments R(lam, 200), Rinv(1 / lam, 200);
       const double a1 = 1, a2 = lam;
-      const AxisymmetricTwoSphere on1 = solveProblem(lam, s, 50, Data::Expansion, 0);
-      const AxisymmetricTwoSphere on2 = solveProblem(lam, s, 50, Data::Expansion, 1);
+      const AxisymmetricSpheres on1 = solveProblem(lam, s, 50, Data::Expansion, 0);
+      const AxisymmetricSpheres on2 = solveProblem(lam, s, 50, Data::Expansion, 1);
       const double XP11 = R.value(PressureScalar::XP11, s), XP12 = R.value(PressureScalar::XP12, s);
       const double XP21 = -Rinv.value(PressureScalar::XP12, s), XP22 = -Rinv.value(PressureScalar::XP11, s);
       EXPECT_NEAR(on1.force(0), pi * mu * 4 * a1 * a1 * XP11 / 3, 1e-11) << lam << " " << s;

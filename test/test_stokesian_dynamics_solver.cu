@@ -27,6 +27,7 @@
 #include "utils/SymmetricTraceless.h"
 #include "ErrorTesting.h"
 #include "ResistanceTesting.h"
+#include "reference/AxisymmetricSpheres.h"
 #include "reference/PeriodicFTSEwald.h"
 
 using namespace stokesian;
@@ -303,6 +304,80 @@ TEST(StokesianDynamicsSolver, TwoSpheresRecoverTheExactTwoBodyResistance) {
     const double bound = doublePrecision ? 1e-5 : 2e-3;
     EXPECT_LT(eU, bound) << "s = " << s;
     EXPECT_LT(eS, bound) << "s = " << s;
+  }
+}
+
+// Three collinear spheres (radii 1, 2, 1; neighbour gaps s = 2r/(a_i + a_j)) in free space against
+// the exact axisymmetric multipole solution (test/reference/AxisymmetricSpheres.h, converged in
+// its order N): (i) the outer sphere translating along the line, the others held, (ii) all three
+// held in an axisymmetric extension E∞ = (3/2)(dd - I/3). The exact hydrodynamic forces are given
+// to SD's mobility problem (F on the fluid = -F^H), which must return the prescribed velocities.
+// SD is exact for two spheres; for three it misses the three-body terms beyond the FTS far field
+// (Durlofsky, Brady & Bossis 1987; Wilson, J. Comput. Phys. 245, 302 (2013), finds SD's largest
+// errors near gaps of 0.1 a). Measured here (printed): 4-5% of the velocity scale in the
+// entrained third sphere at neighbour gaps s = 2.1-2.5 (the moving and the held neighbour exact
+// to 0.4%), 0.15% once the third sphere is far (s = 12: two-body exactness plus the far field).
+// Bounds 6% and 0.3%.
+TEST(StokesianDynamicsSolver, ThreeCollinearSpheresAgainstTheExactMultipoleSolution) {
+  using stokesian::reference::AxisymmetricSpheres;
+  System system{System::Parameters{3, 0, "warning"}};
+  const std::vector<double> radii = {1, 2, 1};
+  const Double3 d{0.48, -0.6, 0.64};  // unit: the line of centres
+  for (const std::array<double, 2> gaps : {std::array<double, 2>{2.5, 2.5}, {2.1, 2.1}, {2.1, 12.0}}) {
+    std::vector<double> z = {0};
+    for (int k = 1; k < 3; ++k) z.push_back(z.back() + gaps[k - 1] * (radii[k - 1] + radii[k]) / 2);
+    ParticleData particles(system, 3);
+    std::vector<Real3> x;
+    for (double zk : z) x.push_back({real(zk * d.x), real(zk * d.y), real(zk * d.z)});
+    particles.setPositions(x);
+    particles.setRadii(std::vector<real>(radii.begin(), radii.end()));
+    NearFieldResistance near(particles);
+    near.assemble(Box::periodic(300), 1.0);
+    DenseGrandMobility far(particles, 1.0);
+    StokesianDynamicsSolver::Parameters sp;
+    sp.tolerance = doublePrecision ? 1e-9 : 1e-4;
+    StokesianDynamicsSolver solver(particles, sp);
+    for (const bool strain : {false, true}) {
+      // The exact problem, at two orders (convergence of the reference).
+      std::vector<double> forces[2];
+      const int orders[2] = {40, 60};
+      for (int o = 0; o < 2; ++o) {
+        AxisymmetricSpheres exact(radii, z, orders[o]);
+        exact.solve([&](int k, double rho, double zl, double& vr, double& vz) {
+          if (strain) vr = rho / 2, vz = -(zl + z[k]);  // minus the ambient (-rho/2, z)
+          else vr = 0, vz = k == 0 ? 1.0 : 0.0;
+        });
+        for (int k = 0; k < 3; ++k) forces[o].push_back(exact.force(k));
+      }
+      double drift = 0, scale = 0;
+      for (int k = 0; k < 3; ++k)
+        drift = std::max(drift, std::abs(forces[1][k] - forces[0][k])), scale = std::max(scale, std::abs(forces[1][k]));
+      ASSERT_LT(drift, 1e-6 * scale) << "reference not converged at s = " << gaps[0];
+      std::vector<Real3> F;
+      for (int k = 0; k < 3; ++k) F.push_back({real(-forces[1][k] * d.x), real(-forces[1][k] * d.y), real(-forces[1][k] * d.z)});
+      double e[3][3], E5[5];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) e[i][j] = strain ? 1.5 * ((&d.x)[i] * (&d.x)[j] - (i == j ? 1.0 / 3 : 0.0)) : 0.0;
+      symmetricTracelessFromMatrix(e, E5);
+      const StokesianDynamicsSolver::StrainRate E{E5[0], E5[1], E5[2], E5[3], E5[4]};
+      DeviceBuffer<Real3> dF(F), dT(std::vector<Real3>(3)), U, W;
+      DeviceBuffer<real> S;
+      solver.solve(far, near, 1.0, dF, dT, E, 0, U, W, S);
+      // Prescribed: U - U∞ = (1, 0, 0) along d (translation), or -U∞(x_k) = -z_k d (held in the
+      // extension, whose ambient velocity on the axis is z e_z).
+      const std::vector<Real3> u = U.toHost();
+      double error = 0;
+      const double velocityScale = strain ? z.back() : 1.0;
+      for (int k = 0; k < 3; ++k) {
+        const double want = strain ? -z[k] : (k == 0 ? 1.0 : 0.0);
+        const Real3 w{real(want * d.x), real(want * d.y), real(want * d.z)};
+        error = std::max(error, std::sqrt(double(norm2(u[k] - w))) / velocityScale);
+      }
+      std::printf("[ SD       ] three collinear spheres (1, 2, 1), s = %.2f, %.2f, %s: exact F^H %+.5f %+.5f %+.5f | SD velocity "
+                  "error %.2e of the velocity scale\n",
+                  gaps[0], gaps[1], strain ? "held in extension" : "end sphere translating", forces[1][0], forces[1][1], forces[1][2], error);
+      EXPECT_LT(error, gaps[1] < 4 ? 0.06 : 3e-3) << "s = " << gaps[0] << ", " << gaps[1] << (strain ? " extension" : " translation");
+    }
   }
 }
 
