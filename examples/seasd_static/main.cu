@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
   for (double phi : phis) {
     const BidisperseSuspension suspension = bidisperseSuspension(n, phi, lambda, y2);
     const int species = suspension.large > 0 ? 2 : 1;
+    const double volume = std::pow(double(suspension.boxLength), 3);
     const Box box = Box::periodic(suspension.boxLength);
     ParticleData particles(system, n);
     particles.setRadii(suspension.radii);
@@ -132,7 +133,6 @@ int main(int argc, char** argv) {
       const std::vector<real> s = S.toHost();
       double sxy = 0;
       for (int i = 0; i < n; ++i) sxy += -s[5 * i + 2] / std::sqrt(2.0);  // (e3 component)/√2 = S_xy
-      const double volume = std::pow(double(suspension.boxLength), 3);
       viscosity.add(sxy / volume / (eta * shearRate));
       // κ_s: uniform expansion ė = 1, no forces; the particle stresslet's trace is -s.
       DeviceBuffer<real> pressureMoment;
@@ -185,7 +185,6 @@ int main(int argc, char** argv) {
     }
     // Eqs. (82)–(83) with γ = 1: Δ_N U_{s,α} = correction U_{0,1} Σ_β √(x_β/x_α) λ_β³ S_αβ(0), λ₁ = 1,
     // in units of the species' own U_{0,α} = λ_α² U_{0,1}.
-    const double volume = std::pow(double(suspension.boxLength), 3);
     std::vector<double> speciesRadii = {1}, densities = {(n - suspension.large) / volume}, fractions = {x1};
     if (species == 2) speciesRadii.push_back(lambda), densities.push_back(suspension.large / volume), fractions.push_back(x2);
     const std::vector<double> S0 = percusYevickStructureFactorsAtZero(speciesRadii, densities);

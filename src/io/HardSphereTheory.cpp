@@ -3,12 +3,12 @@
 #include <cmath>
 #include <utility>
 
+#include "io/InitialConfigurations.h"
 #include "utils/Error.h"
 
 namespace stokesian {
 
 namespace {
-constexpr double pi = 3.14159265358979323846;
 
 // In-place Gauss–Jordan inverse with partial pivoting of the m x m row-major matrix a (a few
 // species: no library needed).
@@ -50,7 +50,7 @@ double bmcslPressure(double phi, double sizeRatio, double largeVolumeFraction) {
   require(largeVolumeFraction >= 0 && largeVolumeFraction <= 1,
           "bmcslPressure: large-sphere volume fraction must be in [0, 1], got ", largeVolumeFraction);
   const double lambda = sizeRatio, y2 = largeVolumeFraction, y1 = 1 - y2;
-  const double x2 = (y2 / (lambda * lambda * lambda)) / (y1 + y2 / (lambda * lambda * lambda)), x1 = 1 - x2;
+  const double x2 = largeNumberFraction(lambda, y2), x1 = 1 - x2;
   // Eq. (87) with z₁, z₂, z₃ and Δ₁₂ as printed below it.
   const double delta = std::sqrt(y1 * y2) * std::sqrt(x1 * x2) * (lambda - 1) * (lambda - 1) / lambda;
   const double z1 = delta * (1 + lambda) / std::sqrt(lambda), z2 = delta * (y1 * lambda + y2) / std::sqrt(lambda);

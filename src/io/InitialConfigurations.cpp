@@ -140,6 +140,11 @@ double norm(const Point& d) { return std::sqrt(d.x[0] * d.x[0] + d.x[1] * d.x[1]
 
 }  // namespace
 
+double largeNumberFraction(double sizeRatio, double largeVolumeFraction) {
+  const double l3 = sizeRatio * sizeRatio * sizeRatio;
+  return (largeVolumeFraction / l3) / ((1 - largeVolumeFraction) + largeVolumeFraction / l3);
+}
+
 BidisperseSuspension bidisperseSuspension(int n, double phi, double sizeRatio, double largeVolumeFraction,
                                           real smallRadius) {
   require(n > 0, "bidisperseSuspension: number of spheres ", n, " (must be positive)");
@@ -149,8 +154,7 @@ BidisperseSuspension bidisperseSuspension(int n, double phi, double sizeRatio, d
   require(largeVolumeFraction >= 0 && largeVolumeFraction < 1, "bidisperseSuspension: large-sphere volume fraction ",
           largeVolumeFraction, " (y2, must be in [0, 1))");
   require(smallRadius > 0, "bidisperseSuspension: small radius ", smallRadius, " (must be positive)");
-  const double l3 = sizeRatio * sizeRatio * sizeRatio;
-  const double x2 = (largeVolumeFraction / l3) / ((1 - largeVolumeFraction) + largeVolumeFraction / l3);
+  const double x2 = largeNumberFraction(sizeRatio, largeVolumeFraction);
   BidisperseSuspension s;
   s.large = sizeRatio == 1 ? 0 : int(std::lround(n * x2));
   double volume = 0;

@@ -36,6 +36,8 @@ struct BidisperseSuspension {
 };
 BidisperseSuspension bidisperseSuspension(int n, double phi, double sizeRatio, double largeVolumeFraction,
                                           real smallRadius = 1);
+// The number fraction x₂ = (y₂/λ³) / ((1 - y₂) + y₂/λ³) of the large spheres (the split above).
+double largeNumberFraction(double sizeRatio, double largeVolumeFraction);
 
 // Random non-overlapping spheres of the given radii (any polydispersity) filling a box periodic
 // along x, y and z (strain 0): an equilibrium-like hard-sphere configuration for SEASD runs and
