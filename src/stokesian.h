@@ -22,6 +22,7 @@
 #include "Interactor/Potentials.h"
 #include "Interactor/WallRepulsion.h"
 #include "Interactor/spectralewald/SpectralEwaldFTS.h"
+#include "io/Checkpoint.h"
 #include "io/HardSphereTheory.h"
 #include "io/InitialConfigurations.h"
 #include "io/ObservablesLog.h"

@@ -2,7 +2,8 @@
 // J. Comput. Phys. 2016, Sec. 6.3; defaults: φ = 0.45, λ = 2, y₂ = 0.5, N = 200, δ = 5e-4).
 //   seasd_shear [--particles 200] [--phi 0.45] [--size-ratio 2] [--large-fraction 0.5]
 //               [--peclet 1] [--steps 1000] [--dt 1e-3] [--delta 5e-4] [--model full|nf]
-//               [--tolerance 1e-3] [--output-every 10] [--seed K]
+//               [--tolerance 1e-3] [--output-every 10] [--average-after 0] [--seed K]
+//               [--checkpoint-every 1000] [--max-seconds 0] [--resume no|yes]
 // Units: small radius a₁ = 1, kT = 1, η = 1/(6π), so that d₀ = kT/(6πηa₁) = 1, the diffusive time
 // a₁²/d₀ = 1 and Pe = 6πηa₁³γ̇/kT = γ̇ (Eq. (77)). Time is in diffusive units for Pe ≤ 1 and in
 // 1/γ̇ above (the paper's scaling): --dt is in those units.
@@ -12,7 +13,14 @@
 // SuspensionStress.h and their running means with block-average error bars), seasd_shear_msd.dat
 // (the mean-square displacements along y (gradient) and z (vorticity) per species, whose slopes
 // give the long-time self-diffusivities of Eq. (95), d∞ = ½ d⟨Δy²⟩/dt) and seasd_shear.xyz; prints
-// one JSON line with the means and error bars at the end.
+// one JSON line with the means and error bars at the end. The means leave out samples before
+// --average-after (in the units of --dt: strain units for Pe > 1), the start-up transient.
+// Long runs (the paper averages over 150 time units) go in pieces: every --checkpoint-every steps,
+// after --max-seconds of wall time (0: no limit) and at the end, the run saves
+// seasd_shear.checkpoint (io/Checkpoint.h) and its stress samples (seasd_shear_samples.dat), and
+// appends the lines since the previous checkpoint to the .dat files. `--resume yes` (same options
+// and seed) continues from there to --steps steps in all, so a job killed between checkpoints
+// loses only the steps since the last one (the trajectory may repeat those frames).
 #include <stokesian.h>
 
 #include <algorithm>
@@ -28,7 +36,8 @@ using namespace stokesian;
 int main(int argc, char** argv) {
   System system(argc, argv);
   system.requireOnlyOptions({"--particles", "--phi", "--size-ratio", "--large-fraction", "--peclet", "--steps", "--dt",
-                             "--delta", "--model", "--tolerance", "--output-every"});
+                             "--delta", "--model", "--tolerance", "--output-every", "--average-after",
+                             "--checkpoint-every", "--max-seconds", "--resume"});
   const int n = system.option("--particles", 200);
   const double phi = system.option("--phi", 0.45);
   const double lambda = system.option("--size-ratio", 2.0);
@@ -40,14 +49,20 @@ int main(int argc, char** argv) {
   const std::string model = system.option("--model", "full", {"full", "nf"});
   const double tolerance = system.option("--tolerance", 1e-3);
   const long every = system.option("--output-every", 10L);
+  const double averageAfter = system.option("--average-after", 0.0);
+  const long checkpointEvery = system.option("--checkpoint-every", 1000L);
+  const double maxSeconds = system.option("--max-seconds", 0.0);
+  const bool resume = system.option("--resume", "no", {"no", "yes"}) == "yes";
   require(peclet >= 0 && std::isfinite(peclet), "seasd_shear: --peclet must be >= 0, got ", peclet);
   require(scaledStep > 0, "seasd_shear: --dt must be positive, got ", scaledStep);
   require(delta >= 0 && delta < 0.1, "seasd_shear: --delta must be in [0, 0.1), got ", delta);
   require(steps >= 0 && every > 0, "seasd_shear: --steps must be >= 0 and --output-every > 0");
+  require(checkpointEvery > 0 && maxSeconds >= 0, "seasd_shear: --checkpoint-every must be > 0 and --max-seconds >= 0");
 
   const real kT = 1, eta = real(1 / (6 * M_PI));
   const real shearRate = real(peclet);  // Pe = 6πηa₁³γ̇/kT with these units
-  const real dt = real(peclet > 1 ? scaledStep / peclet : scaledStep);
+  const double timeUnit = peclet > 1 ? 1 / peclet : 1;  // of --dt and --average-after
+  const real dt = real(scaledStep * timeUnit);
   const BidisperseSuspension suspension = bidisperseSuspension(n, phi, lambda, y2);
   const double hardCore = 1 / (1 - delta);
   const Box box = Box::periodic(suspension.boxLength).sheared(0);
@@ -72,21 +87,51 @@ int main(int argc, char** argv) {
   p.nearField.tables.cutoff = std::min(4.0, 0.999 * NearFieldResistance::largestFittingCutoff(box, aMax, skin));
   StokesianDynamics sd(particles, std::make_shared<SpectralEwaldFTS>(far), p);
 
-  SuspensionStress stress;
-  Trajectory trajectory("seasd_shear.xyz", int(every * 10));
-  std::FILE* out = std::fopen("seasd_shear_stress.dat", "w");
-  std::fprintf(out, "# time");
-  for (const char* name : SuspensionStress::names()) std::fprintf(out, " %s", name);
-  for (const char* name : SuspensionStress::names()) std::fprintf(out, " mean_%s error_%s", name, name);
-  std::fprintf(out, "\n# eta/eta0, Pi_B/(n kT), Pi_E, Pi_P, N1 and N2/(eta0 gammadot) (/(n kT) at Pe = 0); phi = %g, lambda = %g, y2 = %g, Pe = %g, "
-               "model %s, dt = %g\n", phi, lambda, y2, peclet, model.c_str(), double(dt));
-  std::FILE* msdFile = std::fopen("seasd_shear_msd.dat", "w");
-  std::fprintf(msdFile, "# time msd_y msd_z (all) then per species type 0, 1: msd_y msd_z\n");
-  const std::vector<Real3> start = particles.getUnwrappedPositions(sd.state().box);
+  const char* checkpointFile = "seasd_shear.checkpoint";
+  const char* startFile = "seasd_shear_start.checkpoint";  // the origin of the displacements
+  const char* samplesFile = "seasd_shear_samples.dat";
+  SuspensionStress stress(10, averageAfter * timeUnit);
+  std::vector<Real3> start;
+  if (resume) {
+    loadCheckpoint(startFile, particles, sd);
+    start = particles.getUnwrappedPositions(sd.state().box);
+    loadCheckpoint(checkpointFile, particles, sd);
+    stress.load(samplesFile);
+  } else {
+    saveCheckpoint(startFile, particles, sd);
+    start = particles.getUnwrappedPositions(sd.state().box);
+  }
+  const long firstStep = long(sd.state().step);
+  // Lines for the .dat files, appended at each checkpoint so that the files match the checkpoint.
+  std::string stressLines, msdLines;
+  char line[1024];
+  if (!resume) {
+    stressLines = "# time";
+    for (const char* name : SuspensionStress::names()) stressLines += std::string(" ") + name;
+    for (const char* name : SuspensionStress::names()) stressLines += std::string(" mean_") + name + " error_" + name;
+    std::snprintf(line, sizeof line, "\n# eta/eta0, Pi_B/(n kT), Pi_E, Pi_P, N1 and N2/(eta0 gammadot) (/(n kT) at Pe = 0); "
+                  "phi = %g, lambda = %g, y2 = %g, Pe = %g, model %s, dt = %g, means from time %g\n",
+                  phi, lambda, y2, peclet, model.c_str(), double(dt), averageAfter * timeUnit);
+    stressLines += line;
+    msdLines = "# time msd_y msd_z (all) then per species type 0, 1: msd_y msd_z\n";
+  }
+  bool appendOutputs = resume;
+  const auto checkpoint = [&] {
+    saveCheckpoint(checkpointFile, particles, sd);
+    stress.save(samplesFile);
+    for (auto [file, text] : {std::pair{"seasd_shear_stress.dat", &stressLines}, {"seasd_shear_msd.dat", &msdLines}}) {
+      std::FILE* f = std::fopen(file, appendOutputs ? "a" : "w");
+      require(f != nullptr && std::fputs(text->c_str(), f) >= 0 && std::fclose(f) == 0, "seasd_shear: cannot write ", file);
+      text->clear();
+    }
+    appendOutputs = true;
+  };
+  Trajectory trajectory("seasd_shear.xyz", int(every * 10), resume ? Trajectory::Mode::append : Trajectory::Mode::overwrite);
   Timer timer(system.stream());
   long outerIterations = 0, innerIterations = 0;
-  Progress progress(steps);
-  for (long step = 0; step < steps; ++step) {
+  Progress progress(steps, firstStep);
+  long step = firstStep;
+  for (; step < steps && !(maxSeconds > 0 && timer.seconds() > maxSeconds); ++step) {
     sd.forwardTime();
     outerIterations += sd.lastStep().deterministic.outerIterations + sd.lastStep().brownianStart.outerIterations +
                        sd.lastStep().brownianMidpoint.outerIterations;
@@ -97,12 +142,16 @@ int main(int argc, char** argv) {
       stress.sample(sd, particles);
       const auto& now = stress.last()[0];
       const auto mean = stress.mean()[0], error = stress.error()[0];
-      std::fprintf(out, "%.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g", sd.state().time, now.etaE, now.etaB, now.etaP,
-                   now.piE, now.piB, now.piP, now.n1, now.n2);
+      std::snprintf(line, sizeof line, "%.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g", sd.state().time, now.etaE, now.etaB,
+                    now.etaP, now.piE, now.piB, now.piP, now.n1, now.n2);
+      stressLines += line;
       const double m[] = {mean.etaE, mean.etaB, mean.etaP, mean.piE, mean.piB, mean.piP, mean.n1, mean.n2};
       const double e[] = {error.etaE, error.etaB, error.etaP, error.piE, error.piB, error.piP, error.n1, error.n2};
-      for (int k = 0; k < SuspensionStress::observableCount; ++k) std::fprintf(out, " %.6g %.6g", m[k], e[k]);
-      std::fprintf(out, "\n");
+      for (int k = 0; k < SuspensionStress::observableCount; ++k) {
+        std::snprintf(line, sizeof line, " %.6g %.6g", m[k], e[k]);
+        stressLines += line;
+      }
+      stressLines += "\n";
       // y and z unwrap without the Lees–Edwards x shift, so their displacements are continuous.
       const std::vector<Real3> unwrapped = particles.getUnwrappedPositions(sd.state().box);
       double msd[3][2] = {{0, 0}, {0, 0}, {0, 0}};
@@ -113,22 +162,28 @@ int main(int argc, char** argv) {
           msd[g][1] += (unwrapped[i].z - start[i].z) * (unwrapped[i].z - start[i].z);
           ++count[g];
         }
-      std::fprintf(msdFile, "%.6g", sd.state().time);
+      std::snprintf(line, sizeof line, "%.6g", sd.state().time);
+      msdLines += line;
       for (int g = 0; g < 3; ++g)
-        if (count[g]) std::fprintf(msdFile, " %.6g %.6g", msd[g][0] / count[g], msd[g][1] / count[g]);
-      std::fprintf(msdFile, "\n");
+        if (count[g]) {
+          std::snprintf(line, sizeof line, " %.6g %.6g", msd[g][0] / count[g], msd[g][1] / count[g]);
+          msdLines += line;
+        }
+      msdLines += "\n";
     }
+    if (sd.state().step % checkpointEvery == 0) checkpoint();
     progress(step);
   }
-  std::fclose(out);
-  std::fclose(msdFile);
+  checkpoint();
   const double seconds = timer.seconds();
+  const long ran = step - firstStep;
   std::printf("{\"what\": \"seasd_shear\", \"N\": %d, \"phi\": %g, \"lambda\": %g, \"y2\": %g, \"Pe\": %g, \"model\": "
-              "\"%s\", \"steps\": %ld, \"dt\": %g, \"time_per_step_s\": %.6g, \"outer_iterations_per_step\": %.3g, "
-              "\"inner_iterations_per_step\": %.3g, \"lubrication_cutoff_s\": %.4g, \"samples\": %d",
-              n, phi, lambda, y2, peclet, model.c_str(), steps, double(dt), steps ? seconds / steps : 0.0,
-              steps ? double(outerIterations) / steps : 0.0, steps ? double(innerIterations) / steps : 0.0,
-              p.nearField.tables.cutoff, stress.samples());
+              "\"%s\", \"steps\": %ld, \"steps_done\": %ld, \"steps_this_run\": %ld, \"dt\": %g, \"time\": %g, "
+              "\"time_per_step_s\": %.6g, \"outer_iterations_per_step\": %.3g, \"inner_iterations_per_step\": %.3g, "
+              "\"lubrication_cutoff_s\": %.4g, \"average_after\": %g, \"samples\": %d",
+              n, phi, lambda, y2, peclet, model.c_str(), steps, step, ran, double(dt), sd.state().time / timeUnit,
+              ran ? seconds / ran : 0.0, ran ? double(outerIterations) / ran : 0.0, ran ? double(innerIterations) / ran : 0.0,
+              p.nearField.tables.cutoff, averageAfter, stress.samples());
   if (stress.samples() > 0) {
     const auto mean = stress.mean()[0], error = stress.error()[0];
     const double m[] = {mean.etaE, mean.etaB, mean.etaP, mean.piE, mean.piB, mean.piP, mean.n1, mean.n2};

@@ -59,6 +59,19 @@ void Integrator::setTimeStep(real dt) { SimulationState s = state_; s.timeStep =
 void Integrator::setTemperature(real kT) { SimulationState s = state_; s.temperature = kT; changeState(s); }
 void Integrator::setViscosity(real eta) { SimulationState s = state_; s.viscosity = eta; changeState(s); }
 
+void Integrator::resumeAt(std::int64_t completedSteps, double time, real strain) {
+  require(completedSteps >= 0, "Integrator::resumeAt: the step count must be >= 0, got ", completedSteps);
+  require(std::isfinite(time) && time >= 0, "Integrator::resumeAt: the time must be finite and >= 0, got ", time);
+  require(strain == 0 || state_.box.isSheared(), "Integrator::resumeAt: a strain of ", strain,
+          " needs a Lees–Edwards box, but this run's box is ", state_.box.describe());
+  SimulationState s = state_;
+  s.step = completedSteps;
+  s.time = time;
+  if (s.box.isSheared()) s.box.setStrain(strain);
+  changeState(s);
+  particles_.wrapIntoBox(s.box);
+}
+
 int Integrator::numberOfParticles() const { return particles_.size(); }
 
 Box Integrator::boxAfterStep(int& strainShift) const {

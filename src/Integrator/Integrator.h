@@ -53,6 +53,11 @@ class Integrator {
   void setTimeStep(real dt);
   void setTemperature(real kT);
   void setViscosity(real eta);
+  // Restarts (io/Checkpoint.h): continues the clock of a saved run — its completed steps, time
+  // and, in a Lees–Edwards box, strain. The step count keys the Brownian noise (Philox: seed,
+  // step, particle), so a run resumed with the same seed draws the noise the uninterrupted run
+  // would have drawn. dt, kT, η and γ̇ stay as this integrator was built.
+  void resumeAt(std::int64_t completedSteps, double time, real strain);
 
   // Zeroes forces and torques (and energies/virials when asked) and lets every interactor add
   // its contribution. Public so that observables (energy, stress) can be computed at any time.

@@ -123,10 +123,17 @@ void ParticleData::setOrientations(const std::vector<Quaternion>& orientations) 
     const double n = std::sqrt(double(q.w) * q.w + double(q.x) * q.x + double(q.y) * q.y + double(q.z) * q.z);
     require(n > 0 && std::isfinite(n), "ParticleData::setOrientations: particle ", i, " has quaternion (",
             q.w, ", ", q.x, ", ", q.y, ", ", q.z, "); orientations must be nonzero and finite");
-    // in double: in `real` the squares of a very small or large (accepted) quaternion under- or overflow
-    unit[i] = {real(q.w / n), real(q.x / n), real(q.y / n), real(q.z / n)};
+    // in double: in `real` the squares of a very small or large (accepted) quaternion under- or overflow.
+    // A quaternion already unit to rounding is kept bit for bit (a restored checkpoint continues exactly).
+    const bool unitAlready = std::abs(n - 1) <= 4 * std::numeric_limits<real>::epsilon();
+    unit[i] = unitAlready ? q : Quaternion{real(q.w / n), real(q.x / n), real(q.y / n), real(q.z / n)};
   }
   scatterFromHost(orientation_, unit, indexOfId_, system_.stream());
+}
+
+void ParticleData::setImages(const std::vector<Int3>& images) {
+  requireSize(images.size(), "setImages");
+  scatterFromHost(image_, images, indexOfId_, system_.stream());
 }
 
 std::vector<Real3> ParticleData::getPositions() const { return gatherToHost(position_, indexOfId_, system_.stream()); }
@@ -135,6 +142,7 @@ std::vector<Real3> ParticleData::getTorques() const { return gatherToHost(torque
 std::vector<Real3> ParticleData::getVelocities() const { return gatherToHost(velocity_, indexOfId_, system_.stream()); }
 std::vector<Real3> ParticleData::getAngularVelocities() const { return gatherToHost(angularVelocity_, indexOfId_, system_.stream()); }
 std::vector<Quaternion> ParticleData::getOrientations() const { return gatherToHost(orientation_, indexOfId_, system_.stream()); }
+std::vector<Int3> ParticleData::getImages() const { return gatherToHost(image_, indexOfId_, system_.stream()); }
 std::vector<real> ParticleData::getRadii() const { return gatherToHost(radius_, indexOfId_, system_.stream()); }
 std::vector<int> ParticleData::getTypes() const { return gatherToHost(type_, indexOfId_, system_.stream()); }
 std::vector<real> ParticleData::getEnergies() const {
@@ -146,7 +154,7 @@ std::vector<Virial> ParticleData::getVirials() const {
 
 std::vector<Real3> ParticleData::getUnwrappedPositions(const Box& box) const {
   std::vector<Real3> r = getPositions();
-  const std::vector<Int3> image = gatherToHost(image_, indexOfId_, system_.stream());
+  const std::vector<Int3> image = getImages();
   const Real3 L = box.lengths();
   for (int i = 0; i < n_; ++i) {
     const Int3 n = image[i];

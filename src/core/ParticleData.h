@@ -39,6 +39,8 @@ class ParticleData {
   void setRadii(real radius) { setRadii(std::vector<real>(n_, radius)); }
   void setTypes(const std::vector<int>& types);            // InvalidArgument on type < 0
   void setOrientations(const std::vector<Quaternion>& orientations);  // normalized on entry
+  // Image counts (setPositions zeroes them); for restarts (io/Checkpoint.h).
+  void setImages(const std::vector<Int3>& images);
   std::vector<Real3> getPositions() const;
   // Positions unwrapped by their image counts (pos + image · lattice of the current box); in an
   // unsheared box this is the continuous trajectory.
@@ -48,6 +50,7 @@ class ParticleData {
   std::vector<Real3> getVelocities() const;
   std::vector<Real3> getAngularVelocities() const;
   std::vector<Quaternion> getOrientations() const;
+  std::vector<Int3> getImages() const;
   std::vector<real> getRadii() const;
   std::vector<int> getTypes() const;
   std::vector<real> getEnergies() const;

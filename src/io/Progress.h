@@ -8,11 +8,13 @@ namespace stokesian {
 
 class Progress {
  public:
-  explicit Progress(std::int64_t totalSteps, double seconds = 2.0);
+  // Steps firstStep … totalSteps − 1 are to run (firstStep > 0 for a resumed run: the rate and
+  // ETA count only this run's steps).
+  explicit Progress(std::int64_t totalSteps, std::int64_t firstStep = 0, double seconds = 2.0);
   void operator()(std::int64_t step);  // call once per step (cheap: reads the clock)
 
  private:
-  std::int64_t total_;
+  std::int64_t total_, first_;
   double interval_;
   std::chrono::steady_clock::time_point start_, last_;
 };

@@ -1,6 +1,8 @@
 #include "io/SuspensionStress.h"
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <limits>
 
 #include "Integrator/StokesianDynamics.h"
@@ -40,8 +42,9 @@ const std::array<const char*, SuspensionStress::observableCount>& SuspensionStre
   return n;
 }
 
-SuspensionStress::SuspensionStress(int blocks) : blocks_(blocks) {
+SuspensionStress::SuspensionStress(int blocks, double averageAfter) : blocks_(blocks), averageAfter_(averageAfter) {
   require(blocks >= 2, detail::concat("SuspensionStress: blocks = ", blocks, " (need at least 2 for an error bar)"));
+  require(std::isfinite(averageAfter), "SuspensionStress: averageAfter must be finite, got ", averageAfter);
 }
 
 void SuspensionStress::sample(StokesianDynamics& integrator, ParticleData& particles) {
@@ -105,6 +108,7 @@ void SuspensionStress::sample(StokesianDynamics& integrator, ParticleData& parti
     o.n2 = (total[1][1] - total[2][2]) / normalUnit;
   }
   samples_.push_back(std::move(out));
+  times_.push_back(state.time);
 }
 
 namespace {
@@ -115,21 +119,25 @@ constexpr double SuspensionStress::Observables::*fields[SuspensionStress::observ
     &SuspensionStress::Observables::n1,   &SuspensionStress::Observables::n2};
 }  // namespace
 
+int SuspensionStress::firstAveraged() const {
+  int first = 0;
+  while (first < int(times_.size()) && times_[first] < averageAfter_) ++first;
+  return first;
+}
+
 std::vector<SuspensionStress::Observables> SuspensionStress::mean() const {
-  const int groups = species_ + 1;
+  const int groups = species_ + 1, first = firstAveraged(), count = samples();
   std::vector<Observables> m(groups);
-  if (samples_.empty()) return m;
-  for (const auto& sample : samples_)
+  for (int i = first; i < recorded(); ++i)
     for (int g = 0; g < groups; ++g)
-      for (int k = 0; k < observableCount; ++k)
-        m[g].*fields[k] += sample[g].*fields[k] / samples_.size();
+      for (int k = 0; k < observableCount; ++k) m[g].*fields[k] += samples_[i][g].*fields[k] / count;
   return m;
 }
 
 std::vector<SuspensionStress::Observables> SuspensionStress::error() const {
-  const int groups = species_ + 1;
+  const int groups = species_ + 1, first = firstAveraged();
   std::vector<Observables> e(groups);
-  const int perBlock = int(samples_.size()) / blocks_;
+  const int perBlock = samples() / blocks_;
   for (int g = 0; g < groups; ++g)
     for (int k = 0; k < observableCount; ++k) {
       if (perBlock == 0) {
@@ -139,13 +147,50 @@ std::vector<SuspensionStress::Observables> SuspensionStress::error() const {
       std::vector<double> blockMean(blocks_, 0.0);
       for (int b = 0; b < blocks_; ++b)
         for (int j = 0; j < perBlock; ++j)
-          blockMean[b] += samples_[b * perBlock + j][g].*fields[k] / perBlock;
+          blockMean[b] += samples_[first + b * perBlock + j][g].*fields[k] / perBlock;
       double mu = 0, var = 0;
       for (double v : blockMean) mu += v / blocks_;
       for (double v : blockMean) var += (v - mu) * (v - mu) / (blocks_ - 1);
       e[g].*fields[k] = std::sqrt(var / blocks_);
     }
   return e;
+}
+
+void SuspensionStress::save(const std::string& fileName) const {
+  const std::string temporary = fileName + ".partial";
+  std::FILE* out = std::fopen(temporary.c_str(), "w");
+  require(out != nullptr, "SuspensionStress::save: cannot open '", temporary, "' for writing");
+  std::fprintf(out, "stokesian-suspension-stress 1 %d %d\n", species_ + 1, recorded());
+  for (int i = 0; i < recorded(); ++i) {
+    std::fprintf(out, "%.17g", times_[i]);
+    for (const Observables& o : samples_[i])
+      for (int k = 0; k < observableCount; ++k) std::fprintf(out, " %.17g", o.*fields[k]);
+    std::fprintf(out, "\n");
+  }
+  const bool written = std::fclose(out) == 0;
+  require(written && std::rename(temporary.c_str(), fileName.c_str()) == 0, "SuspensionStress::save: writing '",
+          fileName, "' failed");
+}
+
+void SuspensionStress::load(const std::string& fileName) {
+  std::ifstream in(fileName);
+  require(in.good(), "SuspensionStress::load: cannot open '", fileName, "'");
+  std::string magic;
+  int version = 0, groups = 0, count = 0;
+  in >> magic >> version >> groups >> count;
+  require(in.good() && magic == "stokesian-suspension-stress" && version == 1 && groups >= 2 && count >= 0,
+          "SuspensionStress::load: '", fileName, "' is not a suspension-stress sample file (version 1)");
+  std::vector<double> times(count);
+  std::vector<std::vector<Observables>> samples(count, std::vector<Observables>(groups));
+  for (int i = 0; i < count; ++i) {
+    in >> times[i];
+    for (Observables& o : samples[i])
+      for (int k = 0; k < observableCount; ++k) in >> o.*fields[k];
+    require(!in.fail(), "SuspensionStress::load: '", fileName, "' ends in sample ", i, " of ", count);
+  }
+  species_ = groups - 1;
+  times_ = std::move(times);
+  samples_ = std::move(samples);
 }
 
 }  // namespace stokesian

@@ -17,9 +17,15 @@
 // as η/η₀; Π^B divided by n kT; Π^E, Π^P, N₁, N₂ by η₀γ̇ under shear (the paper's scalings, Figs.
 // 15-16), by n kT without. Under no shear the viscosities are not defined and are reported as 0.
 //
-// Averages: every sample is kept; the error bar of a mean is the standard error over
-// `blocks` contiguous blocks of equal length (block averaging, so that correlated samples do
-// not understate it), NaN when there are fewer samples than blocks.
+// Averages: every sample is kept with its time; means and error bars use the samples at times
+// >= averageAfter (the start-up transient is left out). The error bar of a mean is the standard
+// error over `blocks` contiguous blocks of equal length (block averaging, so that correlated
+// samples do not understate it), NaN when there are fewer averaged samples than blocks.
+//
+// Restarts: save() writes every sample as text (a header line "stokesian-suspension-stress 1
+// <groups> <samples>", then per sample its time and the observables of each group in the order
+// of names()); load() replaces this object's samples by a file's, so that a run resumed from a
+// checkpoint (io/Checkpoint.h) averages over the whole run.
 #include <array>
 #include <string>
 #include <vector>
@@ -40,23 +46,31 @@ class SuspensionStress {
   static constexpr int observableCount = 8;
   static const std::array<const char*, observableCount>& names();
 
-  explicit SuspensionStress(int blocks = 10);
+  explicit SuspensionStress(int blocks = 10, double averageAfter = 0);
 
   // Reads the stresslets of the integrator's last step, the particles' virials (the integrator
   // computes them with the forces) and types, and the box volume, shear rate, kT and η of the
   // step's state. Copies N-sized arrays to the host: call it at a sampling interval.
   void sample(StokesianDynamics& integrator, ParticleData& particles);
 
-  int samples() const { return int(samples_.size()); }
+  int recorded() const { return int(samples_.size()); }
+  int samples() const { return int(samples_.size()) - firstAveraged(); }  // those averaged
   int species() const { return species_; }
   // The last sample, and the means with their error bars, per group (0: all, t + 1: type t).
   const std::vector<Observables>& last() const { return samples_.back(); }
   std::vector<Observables> mean() const;
   std::vector<Observables> error() const;
 
+  void save(const std::string& fileName) const;
+  void load(const std::string& fileName);
+
  private:
+  int firstAveraged() const;  // index of the first sample at time >= averageAfter
+
   int blocks_;
+  double averageAfter_;
   int species_ = 0;
+  std::vector<double> times_;
   std::vector<std::vector<Observables>> samples_;
 };
 

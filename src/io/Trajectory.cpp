@@ -10,7 +10,8 @@
 
 namespace stokesian {
 
-Trajectory::Trajectory(const std::string& fileName, int every) : fileName_(fileName), out_(fileName), every_(every) {
+Trajectory::Trajectory(const std::string& fileName, int every, Mode mode)
+    : fileName_(fileName), out_(fileName, mode == Mode::append ? std::ios::app : std::ios::out), every_(every) {
   require(every >= 1, "Trajectory: 'every' must be >= 1, got ", every);
   require(out_.good(), "Trajectory: cannot open '", fileName, "' for writing");
 }

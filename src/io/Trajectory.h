@@ -15,8 +15,9 @@ class ParticleData;
 
 class Trajectory {
  public:
+  enum class Mode { overwrite, append };  // append: continue the file of a resumed run
   // Writes every `every`-th step passed to write(); every >= 1.
-  Trajectory(const std::string& fileName, int every = 1);
+  Trajectory(const std::string& fileName, int every = 1, Mode mode = Mode::overwrite);
   // Writes a frame if step % every == 0.
   void write(const ParticleData& particles, const Box& box, std::int64_t step, double time);
   const std::string& fileName() const { return fileName_; }
