@@ -25,6 +25,7 @@
 #include "io/Checkpoint.h"
 #include "io/HardSphereTheory.h"
 #include "io/InitialConfigurations.h"
+#include "io/MeanSquareDisplacement.h"
 #include "io/ObservablesLog.h"
 #include "io/Progress.h"
 #include "io/SuspensionStress.h"

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   ObservablesLog observables("brownian_spheres_thermo.dat", 100);
   std::FILE* msdFile = std::fopen("brownian_spheres_msd.dat", "w");
   std::fprintf(msdFile, "# time msd free_diffusion_6D0t (D0 = kT/(6 pi eta <a>))\n");
-  const std::vector<Real3> start = particles.getUnwrappedPositions(box);
+  const MeanSquareDisplacement displacements(particles, box);
   const double D0 = kT / (6 * M_PI * eta * 1.0);
   Progress progress(steps);
   for (long step = 0; step < steps; ++step) {
@@ -47,10 +47,8 @@ int main(int argc, char** argv) {
     trajectory.write(particles, bd.state().box, bd.state().step, bd.state().time);
     observables.record(bd);
     if (bd.state().step % 100 == 0) {
-      const std::vector<Real3> now = particles.getUnwrappedPositions(bd.state().box);
-      double msd = 0;
-      for (int i = 0; i < n; ++i) msd += norm2(now[i] - start[i]);
-      std::fprintf(msdFile, "%.6g %.6g %.6g\n", bd.state().time, msd / n, 6 * D0 * bd.state().time);
+      const double msd = displacements.measure(particles, bd.state().box)[0].total();
+      std::fprintf(msdFile, "%.6g %.6g %.6g\n", bd.state().time, msd, 6 * D0 * bd.state().time);
     }
     progress(step);
   }

@@ -11,8 +11,8 @@
 // Heyes–Melrose overlap correction (StokesianDynamics::Parameters::excludedVolume); no potential.
 // Writes seasd_shear_stress.dat (per sample: time, the instantaneous observables of
 // SuspensionStress.h and their running means with block-average error bars), seasd_shear_msd.dat
-// (the mean-square displacements along y (gradient) and z (vorticity) per species, whose slopes
-// give the long-time self-diffusivities of Eq. (95), d∞ = ½ d⟨Δy²⟩/dt) and seasd_shear.xyz; prints
+// (the mean-square displacements along y (gradient) and z (vorticity), all and per species, whose
+// slopes give the long-time self-diffusivities of Eq. (95), io/MeanSquareDisplacement.h) and seasd_shear.xyz; prints
 // one JSON line with the means and error bars at the end. The means leave out samples before
 // --average-after (in the units of --dt: strain units for Pe > 1), the start-up transient.
 // Long runs (the paper averages over 150 time units) go in pieces: every --checkpoint-every steps,
@@ -91,15 +91,12 @@ int main(int argc, char** argv) {
   const char* startFile = "seasd_shear_start.checkpoint";  // the origin of the displacements
   const char* samplesFile = "seasd_shear_samples.dat";
   SuspensionStress stress(10, averageAfter * timeUnit);
-  std::vector<Real3> start;
+  if (resume) loadCheckpoint(startFile, particles, sd);
+  else saveCheckpoint(startFile, particles, sd);
+  const MeanSquareDisplacement displacements(particles, sd.state().box);
   if (resume) {
-    loadCheckpoint(startFile, particles, sd);
-    start = particles.getUnwrappedPositions(sd.state().box);
     loadCheckpoint(checkpointFile, particles, sd);
     stress.load(samplesFile);
-  } else {
-    saveCheckpoint(startFile, particles, sd);
-    start = particles.getUnwrappedPositions(sd.state().box);
   }
   const long firstStep = long(sd.state().step);
   // Lines for the .dat files, appended at each checkpoint so that the files match the checkpoint.
@@ -152,23 +149,12 @@ int main(int argc, char** argv) {
         stressLines += line;
       }
       stressLines += "\n";
-      // y and z unwrap without the Lees–Edwards x shift, so their displacements are continuous.
-      const std::vector<Real3> unwrapped = particles.getUnwrappedPositions(sd.state().box);
-      double msd[3][2] = {{0, 0}, {0, 0}, {0, 0}};
-      int count[3] = {0, 0, 0};
-      for (int i = 0; i < n; ++i)
-        for (int g : {0, suspension.types[i] + 1}) {
-          msd[g][0] += (unwrapped[i].y - start[i].y) * (unwrapped[i].y - start[i].y);
-          msd[g][1] += (unwrapped[i].z - start[i].z) * (unwrapped[i].z - start[i].z);
-          ++count[g];
-        }
       std::snprintf(line, sizeof line, "%.6g", sd.state().time);
       msdLines += line;
-      for (int g = 0; g < 3; ++g)
-        if (count[g]) {
-          std::snprintf(line, sizeof line, " %.6g %.6g", msd[g][0] / count[g], msd[g][1] / count[g]);
-          msdLines += line;
-        }
+      for (const auto& msd : displacements.measure(particles, sd.state().box)) {
+        std::snprintf(line, sizeof line, " %.6g %.6g", msd.y, msd.z);
+        msdLines += line;
+      }
       msdLines += "\n";
     }
     if (sd.state().step % checkpointEvery == 0) checkpoint();
