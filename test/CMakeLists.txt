@@ -21,3 +21,14 @@ foreach(source IN LISTS STOKESIAN_TEST_SOURCES)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE ${serial})
 endforeach()
+
+# The seasd_shear example resumed from its checkpoint reproduces the uninterrupted run byte for
+# byte: on the CPU backend with one thread only, where every sum has a fixed order (atomic
+# accumulation on the GPU or over several threads changes the last digits).
+if(STOKESIAN_BUILD_EXAMPLES AND STOKESIAN_BACKEND_RESOLVED STREQUAL "cpu")
+  add_test(NAME Examples.SeasdShearResumeReproducesTheUninterruptedRun
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:seasd_shear> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/seasd_shear_resume
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/example_seasd_shear_resume.cmake)
+  set_tests_properties(Examples.SeasdShearResumeReproducesTheUninterruptedRun PROPERTIES
+                       ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE" TIMEOUT 300)
+endif()

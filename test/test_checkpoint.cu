@@ -11,6 +11,7 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,23 @@ struct ShearedBrownianRun {
   std::vector<Real3> unwrapped() const { return particles.getUnwrappedPositions(bd.state().box); }
 };
 
+// One athermal sphere in a sheared periodic box (kT = 0, γ̇ = 1): stress samples with finite
+// viscosities and Π^E, and Π^B = NaN (no n kT to divide by).
+struct OneShearedSphere {
+  System system{System::Parameters{5, 0, "warning"}};
+  ParticleData particles{system, 1};
+  StokesianDynamics sd;
+  static StokesianDynamics::Parameters parameters(double dt) {
+    StokesianDynamics::Parameters p;
+    p.box = Box::periodic(20).sheared(0), p.timeStep = real(dt), p.temperature = 0, p.viscosity = 1, p.shearRate = 1;
+    p.solver.tolerance = doublePrecision ? 1e-8 : 2e-5;
+    return p;
+  }
+  explicit OneShearedSphere(double dt)
+      : sd((particles.setRadii(1), particles.setPositions({{0, 0, 0}}), particles),
+           std::make_shared<SpectralEwaldFTS>(SpectralEwaldFTS::Parameters{}), parameters(dt)) {}
+};
+
 }  // namespace
 
 TEST(Checkpoint, ResumedBrownianRunContinuesTheUninterruptedOne) {
@@ -77,11 +95,14 @@ TEST(Checkpoint, ResumedBrownianRunContinuesTheUninterruptedOne) {
   const std::string file = temporaryFile("bd.checkpoint");
   ShearedBrownianRun uninterrupted;
   uninterrupted.run(half);
-  saveCheckpoint(file, uninterrupted.particles, uninterrupted.bd);
+  const std::string userData("observables\0with a zero byte", 29);
+  saveCheckpoint(file, uninterrupted.particles, uninterrupted.bd, userData);
+  const std::vector<Real3> velocitiesAtCheckpoint = uninterrupted.particles.getVelocities();
   uninterrupted.run(half);
 
   ShearedBrownianRun resumed;
-  loadCheckpoint(file, resumed.particles, resumed.bd);
+  EXPECT_EQ(loadCheckpoint(file, resumed.particles, resumed.bd), userData);
+  EXPECT_EQ(largestDifference(resumed.particles.getVelocities(), velocitiesAtCheckpoint), 0);
   EXPECT_EQ(resumed.bd.state().step, half);
   EXPECT_NEAR(resumed.bd.state().time, half * double(real(ShearedBrownianRun::dt)), 1e-12);
   resumed.run(half);
@@ -96,7 +117,8 @@ TEST(Checkpoint, ResumedBrownianRunContinuesTheUninterruptedOne) {
   double orientationDifference = 0;
   for (int i = 0; i < ShearedBrownianRun::n; ++i)
     orientationDifference = std::max({orientationDifference, std::abs(double(q1[i].w) - q2[i].w),
-                                      std::abs(double(q1[i].x) - q2[i].x), std::abs(double(q1[i].z) - q2[i].z)});
+                                      std::abs(double(q1[i].x) - q2[i].x), std::abs(double(q1[i].y) - q2[i].y),
+                                      std::abs(double(q1[i].z) - q2[i].z)});
   EXPECT_LT(orientationDifference, tolerance);
 
   // Control: the step count lost (positions, time and strain restored): the noise repeats the first half's.
@@ -109,8 +131,9 @@ TEST(Checkpoint, ResumedBrownianRunContinuesTheUninterruptedOne) {
 }
 
 // SEASD (mean-field Brownian model) under shear with the Spectral Ewald far field, lubrication
-// and hard cores: neighbour lists, the near-field factorisation and solver start vectors are
-// rebuilt by the resumed run, so it agrees to the solver tolerance, not to rounding.
+// and hard cores: neighbour lists and the near-field factorisation are rebuilt by the resumed
+// run, and sums accumulated atomically (on the GPU) have no fixed order, so the bound is the
+// solver tolerance, not rounding.
 TEST(Checkpoint, ResumedShearedStokesianDynamicsRunContinuesTheUninterruptedOne) {
   const int n = 24, half = 3;
   const double L = 12, largeRadius = 2;  // λ = 2: the mean-field model's tabulated pair (Table 1)
@@ -161,11 +184,14 @@ TEST(Checkpoint, ResumedShearedStokesianDynamicsRunContinuesTheUninterruptedOne)
     }
   };
   runAndSample(half);
-  saveCheckpoint(file, uninterrupted.particles, uninterrupted.sd);
-  stress.save(file + ".stress");
+  std::ostringstream samples;
+  stress.save(samples);
+  saveCheckpoint(file, uninterrupted.particles, uninterrupted.sd, samples.str());
   const std::vector<SuspensionStress::Observables> meanAtCheckpoint = stress.mean(), lastAtCheckpoint = stress.last();
   runAndSample(half);
-  reloaded.load(file + ".stress");
+  Run resumed(box, radii, types, start, largeRadius);
+  std::istringstream saved(loadCheckpoint(file, resumed.particles, resumed.sd));
+  reloaded.load(saved);
   EXPECT_EQ(reloaded.recorded(), half);
   EXPECT_EQ(reloaded.samples(), 1);  // steps 1, 2 are before averageAfter
   EXPECT_EQ(reloaded.species(), 2);
@@ -178,10 +204,6 @@ TEST(Checkpoint, ResumedShearedStokesianDynamicsRunContinuesTheUninterruptedOne)
     EXPECT_EQ(reloaded.mean()[g].piB, meanAtCheckpoint[g].piB) << "group " << g;
     EXPECT_EQ(reloaded.last()[g].n2, lastAtCheckpoint[g].n2) << "group " << g;
   }
-  std::remove((file + ".stress").c_str());
-
-  Run resumed(box, radii, types, start, largeRadius);
-  loadCheckpoint(file, resumed.particles, resumed.sd);
   resumed.run(half);
   EXPECT_EQ(resumed.sd.state().step, 2 * half);
   EXPECT_EQ(resumed.sd.state().box.strain(), uninterrupted.sd.state().box.strain());
@@ -219,7 +241,8 @@ TEST(Checkpoint, RejectsAMismatchingRunAndBrokenFiles) {
   {  // another box, another radius
     ShearedBrownianRun other;
     BrownianDynamics unsheared(other.particles, {Box::periodic(real(ShearedBrownianRun::L)), 1e-3f, 1, 1});
-    expectInvalidArgument([&] { loadCheckpoint(file, other.particles, unsheared); }, "sheared 1");
+    expectInvalidArgument([&] { loadCheckpoint(file, other.particles, unsheared); },
+                          "saved in a box sheared (Lees–Edwards), this run's box is not sheared");
     std::vector<real> radii = other.particles.getRadii();
     radii[7] = real(1.5);
     other.particles.setRadii(radii);
@@ -228,7 +251,7 @@ TEST(Checkpoint, RejectsAMismatchingRunAndBrokenFiles) {
   {  // not a checkpoint; truncated; missing
     ShearedBrownianRun other;
     std::ofstream(file + ".text") << "hello\n";
-    expectInvalidArgument([&] { loadCheckpoint(file + ".text", other.particles, other.bd); }, "not a Stokesian checkpoint");
+    expectInvalidArgument([&] { loadCheckpoint(file + ".text", other.particles, other.bd); }, "starts with 'hello'");
     std::ifstream whole(file, std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(whole)), std::istreambuf_iterator<char>());
     std::ofstream(file + ".cut", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
@@ -238,4 +261,57 @@ TEST(Checkpoint, RejectsAMismatchingRunAndBrokenFiles) {
     std::remove((file + ".cut").c_str());
   }
   std::remove(file.c_str());
+}
+
+// The sample format round-trips NaN (Π^B at kT = 0) and numbers exactly, and load() names what
+// does not parse.
+TEST(Checkpoint, SuspensionStressSamplesRoundTripWithNaN) {
+  OneShearedSphere run(1e-2);
+  ParticleData& particles = run.particles;
+  StokesianDynamics& sd = run.sd;
+  SuspensionStress stress(2);
+  for (int k = 0; k < 4; ++k) {
+    sd.forwardTime();
+    stress.sample(sd, particles);
+  }
+  ASSERT_TRUE(std::isnan(stress.last()[0].piB));  // kT = 0: no n kT to divide by
+  std::stringstream file;
+  stress.save(file);
+  SuspensionStress reloaded(2);
+  reloaded.load(file);
+  EXPECT_EQ(reloaded.recorded(), 4);
+  EXPECT_TRUE(std::isnan(reloaded.mean()[0].piB));
+  ASSERT_TRUE(std::isfinite(stress.mean()[0].etaE) && std::isfinite(stress.error()[0].n1));
+  EXPECT_EQ(reloaded.mean()[0].etaE, stress.mean()[0].etaE);
+  EXPECT_EQ(reloaded.error()[0].n1, stress.error()[0].n1);
+
+  std::istringstream wrongHeader("stokesian-suspension-stress 2 2 0\n");
+  expectInvalidArgument([&] { reloaded.load(wrongHeader); }, "read 'stokesian-suspension-stress 2 2 0'");
+  std::istringstream badNumber("stokesian-suspension-stress 1 2 1\n0.5 1 2 x3");
+  expectInvalidArgument([&] { reloaded.load(badNumber); }, "sample 0 of 1: 'x3' is not a number");
+  std::istringstream cut("stokesian-suspension-stress 1 2 2\n0.5 1 2 3");
+  expectInvalidArgument([&] { reloaded.load(cut); }, "is not a number");
+}
+
+// averageAfter leaves out the earlier samples, and counts a sample whose accumulated time is
+// below averageAfter by rounding only (e.g. dt = 0.01 in float sums to 0.99999998 in 100 steps;
+// here averageAfter is set 1e-8 relative above the time of the third sample).
+TEST(Checkpoint, SuspensionStressAveragesFromAverageAfter) {
+  OneShearedSphere run(0.1);
+  ParticleData& particles = run.particles;
+  StokesianDynamics& sd = run.sd;
+  const int steps = 6;
+  SuspensionStress all(2), later(2, 3 * double(real(0.1)) * (1 + 1e-8));
+  for (int k = 0; k < steps; ++k) {
+    sd.forwardTime();
+    all.sample(sd, particles);
+    later.sample(sd, particles);
+  }
+  EXPECT_EQ(all.samples(), steps);
+  EXPECT_EQ(later.samples(), steps - 2);  // times 0.3, 0.4, 0.5, 0.6
+  EXPECT_EQ(later.recorded(), steps);
+  EXPECT_NEAR(later.mean()[0].etaE, all.mean()[0].etaE, 1e-3 * std::abs(all.mean()[0].etaE));  // steady: same mean
+  SuspensionStress none(2, 100);
+  none.sample(sd, particles);
+  EXPECT_TRUE(std::isnan(none.mean()[0].etaE));
 }

@@ -46,4 +46,7 @@ TEST(System, RejectsBadValuesNamingThem) {
   EXPECT_NE(messageOf([&] { s.requireOnlyOptions({"--steps", "--geometry"}); }).find("--tpyo"), std::string::npos);
   const System lists = systemWith({"--phi", "0.1,x2"});
   EXPECT_NE(messageOf([&] { (void)lists.option("--phi", std::vector<double>{}); }).find("\"x2\""), std::string::npos);
+  const System twice = systemWith({"--peclet", "10", "--steps", "3", "--peclet", "20"});
+  EXPECT_NE(messageOf([&] { twice.requireOnlyOptions({"--peclet", "--steps"}); }).find("'--peclet' given twice ('10' and '20')"),
+            std::string::npos);
 }

@@ -136,6 +136,16 @@ void ParticleData::setImages(const std::vector<Int3>& images) {
   scatterFromHost(image_, images, indexOfId_, system_.stream());
 }
 
+void ParticleData::setVelocities(const std::vector<Real3>& velocities) {
+  requireSize(velocities.size(), "setVelocities");
+  scatterFromHost(velocity_, velocities, indexOfId_, system_.stream());
+}
+
+void ParticleData::setAngularVelocities(const std::vector<Real3>& angularVelocities) {
+  requireSize(angularVelocities.size(), "setAngularVelocities");
+  scatterFromHost(angularVelocity_, angularVelocities, indexOfId_, system_.stream());
+}
+
 std::vector<Real3> ParticleData::getPositions() const { return gatherToHost(position_, indexOfId_, system_.stream()); }
 std::vector<Real3> ParticleData::getForces() const { return gatherToHost(force_, indexOfId_, system_.stream()); }
 std::vector<Real3> ParticleData::getTorques() const { return gatherToHost(torque_, indexOfId_, system_.stream()); }

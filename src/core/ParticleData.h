@@ -39,8 +39,11 @@ class ParticleData {
   void setRadii(real radius) { setRadii(std::vector<real>(n_, radius)); }
   void setTypes(const std::vector<int>& types);            // InvalidArgument on type < 0
   void setOrientations(const std::vector<Quaternion>& orientations);  // normalized on entry
-  // Image counts (setPositions zeroes them); for restarts (io/Checkpoint.h).
+  // For restarts (io/Checkpoint.h): image counts (setPositions zeroes them) and the velocities of
+  // the last step (which some interactors read, e.g. lubrication).
   void setImages(const std::vector<Int3>& images);
+  void setVelocities(const std::vector<Real3>& velocities);
+  void setAngularVelocities(const std::vector<Real3>& angularVelocities);
   std::vector<Real3> getPositions() const;
   // Positions unwrapped by their image counts (pos + image · lattice of the current box); in an
   // unsheared box this is the continuous trajectory.

@@ -113,6 +113,9 @@ void System::requireOnlyOptions(const std::vector<std::string>& known) const {
     bool ok = i + 1 < unusedArguments_.size();
     ok = ok && std::find(known.begin(), known.end(), a) != known.end();
     require(ok, "command line: unknown option or missing value: '", a, "'");
+    for (std::size_t j = 0; j < i; j += 2)
+      require(unusedArguments_[j] != a, "command line: option '", a, "' given twice ('", unusedArguments_[j + 1],
+              "' and '", unusedArguments_[i + 1], "')");
   }
 }
 

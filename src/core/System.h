@@ -42,7 +42,8 @@ class System {
   // One of `choices` (InvalidArgument naming the value and the choices otherwise).
   std::string option(const std::string& name, const std::string& fallback, const std::vector<std::string>& choices) const;
   // Throws InvalidArgument naming the first argument that is not "--name value" with a name in
-  // `known`: call after reading the options, so that typos do not pass silently.
+  // `known`, or an option given twice: call after reading the options, so that typos do not pass
+  // silently.
   void requireOnlyOptions(const std::vector<std::string>& known) const;
 
  private:

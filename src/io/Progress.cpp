@@ -4,7 +4,7 @@
 
 namespace stokesian {
 
-Progress::Progress(std::int64_t totalSteps, std::int64_t firstStep, double seconds)
+Progress::Progress(std::int64_t totalSteps, double seconds, std::int64_t firstStep)
     : total_(totalSteps), first_(firstStep), interval_(seconds), start_(std::chrono::steady_clock::now()), last_(start_) {}
 
 void Progress::operator()(std::int64_t step) {

@@ -10,7 +10,7 @@ class Progress {
  public:
   // Steps firstStep … totalSteps − 1 are to run (firstStep > 0 for a resumed run: the rate and
   // ETA count only this run's steps).
-  explicit Progress(std::int64_t totalSteps, std::int64_t firstStep = 0, double seconds = 2.0);
+  explicit Progress(std::int64_t totalSteps, double seconds = 2.0, std::int64_t firstStep = 0);
   void operator()(std::int64_t step);  // call once per step (cheap: reads the clock)
 
  private:

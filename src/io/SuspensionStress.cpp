@@ -2,8 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <cstdlib>
+#include <istream>
 #include <limits>
+#include <ostream>
 
 #include "Integrator/StokesianDynamics.h"
 #include "core/ParticleData.h"
@@ -59,7 +61,8 @@ void SuspensionStress::sample(StokesianDynamics& integrator, ParticleData& parti
   const std::vector<int> type = particles.types().toHost();
   const int groups = particles.numberOfTypes() + 1;
   if (species_ == 0) species_ = groups - 1;
-  require(species_ == groups - 1, "SuspensionStress::sample: the number of particle types changed");
+  require(species_ == groups - 1, "SuspensionStress::sample: the particles have ", groups - 1,
+          " types, the samples so far (or loaded) ", species_);
 
   const Real3 L = state.box.lengths();
   require(state.box.isPeriodic(0) && state.box.isPeriodic(1) && state.box.isPeriodic(2),
@@ -120,14 +123,20 @@ constexpr double SuspensionStress::Observables::*fields[SuspensionStress::observ
 }  // namespace
 
 int SuspensionStress::firstAveraged() const {
+  const double start = averageAfter_ - 1e-6 * std::abs(averageAfter_);
   int first = 0;
-  while (first < int(times_.size()) && times_[first] < averageAfter_) ++first;
+  while (first < int(times_.size()) && times_[first] < start) ++first;
   return first;
 }
 
 std::vector<SuspensionStress::Observables> SuspensionStress::mean() const {
   const int groups = species_ + 1, first = firstAveraged(), count = samples();
   std::vector<Observables> m(groups);
+  if (count == 0) {
+    for (Observables& o : m)
+      for (int k = 0; k < observableCount; ++k) o.*fields[k] = std::numeric_limits<double>::quiet_NaN();
+    return m;
+  }
   for (int i = first; i < recorded(); ++i)
     for (int g = 0; g < groups; ++g)
       for (int k = 0; k < observableCount; ++k) m[g].*fields[k] += samples_[i][g].*fields[k] / count;
@@ -156,37 +165,44 @@ std::vector<SuspensionStress::Observables> SuspensionStress::error() const {
   return e;
 }
 
-void SuspensionStress::save(const std::string& fileName) const {
-  const std::string temporary = fileName + ".partial";
-  std::FILE* out = std::fopen(temporary.c_str(), "w");
-  require(out != nullptr, "SuspensionStress::save: cannot open '", temporary, "' for writing");
-  std::fprintf(out, "stokesian-suspension-stress 1 %d %d\n", species_ + 1, recorded());
+void SuspensionStress::save(std::ostream& out) const {
+  char number[32];
+  out << "stokesian-suspension-stress 1 " << species_ + 1 << ' ' << recorded() << '\n';
   for (int i = 0; i < recorded(); ++i) {
-    std::fprintf(out, "%.17g", times_[i]);
+    std::snprintf(number, sizeof number, "%.17g", times_[i]);
+    out << number;
     for (const Observables& o : samples_[i])
-      for (int k = 0; k < observableCount; ++k) std::fprintf(out, " %.17g", o.*fields[k]);
-    std::fprintf(out, "\n");
+      for (int k = 0; k < observableCount; ++k) {
+        std::snprintf(number, sizeof number, " %.17g", o.*fields[k]);
+        out << number;
+      }
+    out << '\n';
   }
-  const bool written = std::fclose(out) == 0;
-  require(written && std::rename(temporary.c_str(), fileName.c_str()) == 0, "SuspensionStress::save: writing '",
-          fileName, "' failed");
 }
 
-void SuspensionStress::load(const std::string& fileName) {
-  std::ifstream in(fileName);
-  require(in.good(), "SuspensionStress::load: cannot open '", fileName, "'");
+void SuspensionStress::load(std::istream& in) {
   std::string magic;
-  int version = 0, groups = 0, count = 0;
+  int version = 0, groups = 0, count = -1;
   in >> magic >> version >> groups >> count;
-  require(in.good() && magic == "stokesian-suspension-stress" && version == 1 && groups >= 2 && count >= 0,
-          "SuspensionStress::load: '", fileName, "' is not a suspension-stress sample file (version 1)");
+  require(!in.fail() && magic == "stokesian-suspension-stress" && version == 1 && groups >= 2 && count >= 0,
+          "SuspensionStress::load: expected 'stokesian-suspension-stress 1 <groups >= 2> <samples >= 0>', read '",
+          magic, " ", version, " ", groups, " ", count, "'");
+  // Numbers as tokens through strtod, which reads the "nan" and "inf" that %g writes.
+  const auto number = [&](int sample) {
+    std::string token;
+    in >> token;
+    char* end = nullptr;
+    const double value = std::strtod(token.c_str(), &end);
+    require(!in.fail() && !token.empty() && *end == '\0', "SuspensionStress::load: sample ", sample, " of ", count,
+            ": '", token, "' is not a number");
+    return value;
+  };
   std::vector<double> times(count);
   std::vector<std::vector<Observables>> samples(count, std::vector<Observables>(groups));
   for (int i = 0; i < count; ++i) {
-    in >> times[i];
+    times[i] = number(i);
     for (Observables& o : samples[i])
-      for (int k = 0; k < observableCount; ++k) in >> o.*fields[k];
-    require(!in.fail(), "SuspensionStress::load: '", fileName, "' ends in sample ", i, " of ", count);
+      for (int k = 0; k < observableCount; ++k) o.*fields[k] = number(i);
   }
   species_ = groups - 1;
   times_ = std::move(times);

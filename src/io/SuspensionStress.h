@@ -18,15 +18,18 @@
 // 15-16), by n kT without. Under no shear the viscosities are not defined and are reported as 0.
 //
 // Averages: every sample is kept with its time; means and error bars use the samples at times
-// >= averageAfter (the start-up transient is left out). The error bar of a mean is the standard
-// error over `blocks` contiguous blocks of equal length (block averaging, so that correlated
-// samples do not understate it), NaN when there are fewer averaged samples than blocks.
+// >= averageAfter (to 1e-6 relative, so that accumulated rounding of the time does not drop the
+// sample at averageAfter; the start-up transient is left out), NaN while there are none. The
+// error bar of a mean is the standard error over `blocks` contiguous blocks of equal length
+// (block averaging, so that correlated samples do not understate it), NaN when there are fewer
+// averaged samples than blocks.
 //
 // Restarts: save() writes every sample as text (a header line "stokesian-suspension-stress 1
 // <groups> <samples>", then per sample its time and the observables of each group in the order
-// of names()); load() replaces this object's samples by a file's, so that a run resumed from a
-// checkpoint (io/Checkpoint.h) averages over the whole run.
+// of names(), NaN as "nan"); load() replaces this object's samples by the saved ones, so that a
+// run resumed from a checkpoint (io/Checkpoint.h, as its userData) averages over the whole run.
 #include <array>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -61,8 +64,8 @@ class SuspensionStress {
   std::vector<Observables> mean() const;
   std::vector<Observables> error() const;
 
-  void save(const std::string& fileName) const;
-  void load(const std::string& fileName);
+  void save(std::ostream& out) const;
+  void load(std::istream& in);  // InvalidArgument naming what does not parse
 
  private:
   int firstAveraged() const;  // index of the first sample at time >= averageAfter
