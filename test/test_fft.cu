@@ -3,6 +3,8 @@
 // utils/FFT.h; round trips, preserved inputs, streams and misuse.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <array>
 #include <cmath>
 #include <complex>
@@ -282,6 +284,29 @@ TYPED_TEST(FFT, ForwardThenInverseMultipliesByTheNumberOfPoints) {
       EXPECT_LT(relativeError(exact(data.toHost()), scaled(exact(input), forward.points())), tolerance<T>);
     }
   }
+}
+
+// Real arrays one element off their complex alignment (component c of an odd-sized grid at
+// base + c·n, as the DP-Stokes solver passes them): R2C reads and C2R writes them as it does
+// aligned ones (cuFFT alone rejects them with CUFFT_INVALID_VALUE).
+TYPED_TEST(FFT, RealArraysOffTheComplexAlignmentTransformAsAlignedOnes) {
+  using T = TypeParam;
+  const std::vector<int> sizes{5, 7, 3};
+  FFTPlan<T> forward({FFTKind::R2C, sizes, 1}), inverse({FFTKind::C2R, sizes, 1});
+  const std::size_t n = forward.realSpaceSize();
+  const auto input = randomReal<T>(n, 900);
+  std::vector<T> shifted(n + 1, T(0));
+  std::copy(input.begin(), input.end(), shifted.begin() + 1);
+  DeviceBuffer<T> aligned(input), offset(shifted);
+  DeviceBuffer<Complex<T>> spectrum(forward.fourierSpaceSize()), spectrumOfOffset(forward.fourierSpaceSize());
+  forward.forward(aligned.data(), spectrum.data());
+  forward.forward(offset.data() + 1, spectrumOfOffset.data());
+  EXPECT_LT(relativeError(exact(spectrumOfOffset.toHost()), exact(spectrum.toHost())), tolerance<T>);
+  inverse.inverse(spectrum.data(), offset.data() + 1);
+  const std::vector<T> back = offset.toHost();
+  EXPECT_EQ(back[0], T(0));  // the element before the array is untouched
+  EXPECT_LT(relativeError(exact(std::vector<T>(back.begin() + 1, back.end())), scaled(exact(input), forward.points())),
+            tolerance<T>);
 }
 
 TYPED_TEST(FFT, RunsOnTheStreamItWasGivenAndSurvivesAMove) {

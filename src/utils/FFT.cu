@@ -2,6 +2,7 @@
 #include "utils/FFT.h"
 
 #include <climits>
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -63,6 +64,10 @@ struct FFTPlan<T>::Impl {
   std::size_t fourierSize;
   Layout layout;
   DeviceBuffer<Complex<T>> scratch;  // C2R only: a copy of the input, which C2R overwrites
+  // CUDA, R2C/C2R: cuFFT rejects (CUFFT_INVALID_VALUE) a real array not aligned to its complex
+  // type, e.g. component c of a grid of odd size n at base + c n; such arrays go through this
+  // aligned copy (allocated on first need).
+  DeviceBuffer<T> alignedReal;
 
   explicit Impl(const FFTDescription& d);
   ~Impl();
@@ -214,8 +219,18 @@ void FFTPlan<T>::Impl::c2c(const Complex<T>* in, Complex<T>* out, int sign) {
     SK_CUFFT_CHECK(cufftExecZ2Z(handle, asCufft(in), asCufft(out), direction));
 }
 
+namespace {
+template <class T>
+bool alignedToComplex(const T* p) { return reinterpret_cast<std::uintptr_t>(p) % alignof(Complex<T>) == 0; }
+}  // namespace
+
 template <class T>
 void FFTPlan<T>::Impl::r2c(const T* in, Complex<T>* out) {
+  if (!alignedToComplex(in)) {
+    alignedReal.resize(realSize);
+    SK_CUDA_CHECK(cudaMemcpyAsync(alignedReal.data(), in, alignedReal.bytes(), cudaMemcpyDeviceToDevice, stream));
+    in = alignedReal.data();
+  }
   if constexpr (std::is_same_v<T, float>)
     SK_CUFFT_CHECK(cufftExecR2C(handle, asCufft(in), asCufft(out)));
   else
@@ -225,10 +240,17 @@ void FFTPlan<T>::Impl::r2c(const T* in, Complex<T>* out) {
 template <class T>
 void FFTPlan<T>::Impl::c2r(const Complex<T>* in, T* out) {
   SK_CUDA_CHECK(cudaMemcpyAsync(scratch.data(), in, scratch.bytes(), cudaMemcpyDeviceToDevice, stream));
+  T* target = out;
+  if (!alignedToComplex(out)) {
+    alignedReal.resize(realSize);
+    target = alignedReal.data();
+  }
   if constexpr (std::is_same_v<T, float>)
-    SK_CUFFT_CHECK(cufftExecC2R(handle, asCufft(scratch.data()), asCufft(out)));
+    SK_CUFFT_CHECK(cufftExecC2R(handle, asCufft(scratch.data()), asCufft(target)));
   else
-    SK_CUFFT_CHECK(cufftExecZ2D(handle, asCufft(scratch.data()), asCufft(out)));
+    SK_CUFFT_CHECK(cufftExecZ2D(handle, asCufft(scratch.data()), asCufft(target)));
+  if (target != out)
+    SK_CUDA_CHECK(cudaMemcpyAsync(out, target, alignedReal.bytes(), cudaMemcpyDeviceToDevice, stream));
 }
 
 #else  // CPU backend: FFTW
