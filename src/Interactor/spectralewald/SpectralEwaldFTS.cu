@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "Interactor/EwaldRealSpaceFTS.h"
@@ -329,16 +330,13 @@ SK_INLINE void addPressureBlocks(grandmobility::PairBlocksPressure<double>& s,
   s.pp += b.pp;
 }
 
-// One thread per block row: sorted columns, the blocks ewaldRealSpacePairBlocksFTS(x_i - x_j) and
-// the diagonal ewaldRealSpaceSelfBlocksFTS(a_i), computed in double (and, with pressureValue, the
-// pressure blocks ewaldRealSpacePairBlocksPressure / ewaldRealSpaceSelfBlocksPressure).
-struct FillRows {
+// One thread per block row: the sorted columns (the diagonal among them) and, for each block, its
+// row (so that FillBlocks can run one thread per block).
+struct FillColumns {
   RealSpaceGeometry g;
-  double xi, eta;
   const int* rowStart;
   int* column;
-  real* value;
-  real* pressureValue = nullptr;
+  int* blockRow;
 
   SK_HD void operator()(int i) const {
     const int begin = rowStart[i];
@@ -351,25 +349,38 @@ struct FillRows {
       if (g.pair(i, j, r)) column[end++] = j;
     }
     algorithms::sortShortRow(column + begin, end - begin);
+    for (int p = begin; p < end; ++p) blockRow[p] = i;
+  }
+};
+
+// One thread per block p = (i, j): ewaldRealSpacePairBlocksFTS(x_i - x_j), or on the diagonal
+// ewaldRealSpaceSelfBlocksFTS(a_i), computed in double (and, with pressureValue, the pressure
+// blocks ewaldRealSpacePairBlocksPressure / ewaldRealSpaceSelfBlocksPressure). A row holds a few
+// hundred blocks at the automatic parameters, so a thread per row would leave the GPU idle.
+struct FillBlocks {
+  RealSpaceGeometry g;
+  double xi, eta;
+  const int* blockRow;
+  const int* column;
+  real* value;
+  real* pressureValue = nullptr;
+
+  SK_HD void operator()(int p) const {
+    const int i = blockRow[p], j = column[p];
     const double ai = g.radius[i];
-    for (int p = begin; p < end; ++p) {
-      const int j = column[p];
-      real* out = value + std::ptrdiff_t(p) * blockEntries;
-      real* pout = pressureValue ? pressureValue + std::ptrdiff_t(p) * pressureBlockEntries : nullptr;
-      if (j == i) {
-        storeBlock(grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta), out);
-        if (pout) storePressureBlock(grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta), pout);
-        continue;
-      }
-      double r[3];
-      g.pair(i, j, r);
-      storeBlock(grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, double(g.radius[j]), xi, eta),
-                 out);
-      if (pout)
-        storePressureBlock(
-            grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, double(g.radius[j]), xi, eta),
-            pout);
+    real* out = value + std::ptrdiff_t(p) * blockEntries;
+    real* pout = pressureValue ? pressureValue + std::ptrdiff_t(p) * pressureBlockEntries : nullptr;
+    if (j == i) {
+      storeBlock(grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta), out);
+      if (pout) storePressureBlock(grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta), pout);
+      return;
     }
+    double r[3];
+    g.pair(i, j, r);
+    storeBlock(grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, double(g.radius[j]), xi, eta), out);
+    if (pout)
+      storePressureBlock(
+          grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, double(g.radius[j]), xi, eta), pout);
   }
 };
 
@@ -509,14 +520,49 @@ struct FillImageRows {
   }
 };
 
-// [U; W; E]_i (+)= Σ_k block_k [F; T; S]_column(k).
-struct SpMV {
+// [U; W; E]_i (+)= Σ_k block_k [F; T; S]_column(k), in two passes. Pass 1, one item per (row i,
+// slice s, group of `Components` output components), the group fastest: those rows of the blocks
+// in the s-th of `slices` equal parts of block row i against [F; T; S]_j. On the GPU a group is one
+// component: the 11 items of a slice read its blocks' 121 contiguous entries together, and the
+// slices give the GPU enough independent work for a few hundred particles (one thread per row would
+// run hundreds of blocks in sequence). On the CPU an item is a whole row (11 components, one slice),
+// which vectorises. Pass 2 sums the slices of each row.
+template <int Components>
+struct SpMVSlices {
+  static_assert(11 % Components == 0, "the 11 components split into equal groups");
+  static constexpr int groups = 11 / Components;
   const int* rowStart;
   const int* column;
   const real* value;
   const Real3* F;
   const Real3* T;
   const real* S;
+  int slices;
+  real* partial;  // 11 per (row, slice)
+
+  SK_HD void operator()(int item) const {
+    const int group = item % groups, rowSlice = item / groups, s = rowSlice % slices, i = rowSlice / slices;
+    const int begin = rowStart[i], end = rowStart[i + 1], share = (end - begin + slices - 1) / slices;
+    const int first = begin + s * share, last = first + share < end ? first + share : end;
+    real y[Components] = {};
+    for (int k = first; k < last; ++k) {
+      const int j = column[k];
+      const real x[11] = {F[j].x, F[j].y, F[j].z, T[j].x, T[j].y, T[j].z,
+                          S[5 * j], S[5 * j + 1], S[5 * j + 2], S[5 * j + 3], S[5 * j + 4]};
+      const real* b = value + std::ptrdiff_t(k) * blockEntries + 11 * Components * group;
+      for (int a = 0; a < Components; ++a) {
+        real sum = 0;
+        for (int c = 0; c < 11; ++c) sum += b[11 * a + c] * x[c];
+        y[a] += sum;
+      }
+    }
+    for (int a = 0; a < Components; ++a) partial[std::ptrdiff_t(rowSlice) * 11 + Components * group + a] = y[a];
+  }
+};
+
+struct SpMVCombine {
+  const real* partial;
+  int slices;
   bool add;
   Real3* U;
   Real3* W;
@@ -524,17 +570,8 @@ struct SpMV {
 
   SK_HD void operator()(int i) const {
     real y[11] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
-    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
-      const int j = column[k];
-      const real x[11] = {F[j].x, F[j].y, F[j].z, T[j].x, T[j].y, T[j].z,
-                          S[5 * j], S[5 * j + 1], S[5 * j + 2], S[5 * j + 3], S[5 * j + 4]};
-      const real* b = value + std::ptrdiff_t(k) * blockEntries;
-      for (int a = 0; a < 11; ++a) {
-        real s = 0;
-        for (int c = 0; c < 11; ++c) s += b[11 * a + c] * x[c];
-        y[a] += s;
-      }
-    }
+    for (int s = 0; s < slices; ++s)
+      for (int a = 0; a < 11; ++a) y[a] += partial[(std::ptrdiff_t(i) * slices + s) * 11 + a];
     const Real3 u = {y[0], y[1], y[2]}, w = {y[3], y[4], y[5]};
     if (add) {
       U[i] += u;
@@ -858,19 +895,28 @@ void SpectralEwaldFTS::assembleRealSpace() {
   if (column_.size() < std::size_t(total)) {
     const std::size_t cap = std::size_t(total) + std::size_t(total) / 8 + 16;
     column_.resize(cap);
+    blockRow_.resize(cap);
     blocks_.resize(cap * blockEntries);
   }
+  // The SpMV's slices per block row: on the GPU enough (row, slice, component) items to fill it
+  // (~2^18 threads), each slice at least 8 blocks long; on the CPU whole rows keep the threads busy.
+  const int blocksPerRow = std::max(1, total / std::max(1, n));
+  const int fillGpu = int((std::int64_t(1) << 18) / (11 * std::int64_t(std::max(1, n))));
+  rowSlices_ = backendIsCuda ? std::max(1, std::min(fillGpu, blocksPerRow / 8)) : 1;
+  slicePartials_.resize(std::size_t(n) * rowSlices_ * 11);
   real* pressureValue = nullptr;
   if (parameters_.pressure) {
     if (pressureBlocks_.size() < column_.size() * pressureBlockEntries) pressureBlocks_.resize(column_.size() * pressureBlockEntries);
     pressureValue = pressureBlocks_.data();
   }
-  if (chosen_.imageSum)
+  if (chosen_.imageSum) {
     parallelFor(n, FillImageRows{ig, chosen_.xi, viscosity_, rowStart_.data(), column_.data(), blocks_.data(), pressureValue},
                 stream);
-  else
-    parallelFor(n, FillRows{g, chosen_.xi, viscosity_, rowStart_.data(), column_.data(), blocks_.data(), pressureValue},
+  } else {
+    parallelFor(n, FillColumns{g, rowStart_.data(), column_.data(), blockRow_.data()}, stream);
+    parallelFor(total, FillBlocks{g, chosen_.xi, viscosity_, blockRow_.data(), column_.data(), blocks_.data(), pressureValue},
                 stream);
+  }
 }
 
 void SpectralEwaldFTS::checkSizes(const char* who, const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
@@ -885,13 +931,16 @@ void SpectralEwaldFTS::checkSizes(const char* who, const DeviceBuffer<Real3>& F,
 
 void SpectralEwaldFTS::realSpace(const Real3* F, const Real3* T, const real* S, Real3* U, Real3* W, real* E, bool add,
                                  const real* sp, real* P) {
-  parallelFor(particles_->size(),
-              SpMV{rowStart_.data(), column_.data(), blocks_.data(), F, T, S, add, U, W, E},
-              particles_->system().stream());
+  const int n = particles_->size();
+  const Stream& stream = particles_->system().stream();
+  constexpr int components = backendIsCuda ? 1 : 11;
+  using Slices = SpMVSlices<components>;
+  parallelFor(n * rowSlices_ * Slices::groups,
+              Slices{rowStart_.data(), column_.data(), blocks_.data(), F, T, S, rowSlices_, slicePartials_.data()}, stream);
+  parallelFor(n, SpMVCombine{slicePartials_.data(), rowSlices_, add, U, W, E}, stream);
   if (P)
     parallelFor(particles_->size(),
-                SpMVPressure{rowStart_.data(), column_.data(), pressureBlocks_.data(), F, S, sp, add, U, E, P},
-                particles_->system().stream());
+                SpMVPressure{rowStart_.data(), column_.data(), pressureBlocks_.data(), F, S, sp, add, U, E, P}, stream);
 }
 
 namespace {

@@ -276,7 +276,10 @@ class SpectralEwaldFTS : public GrandMobility {
   DeviceBuffer<real> grid_;               // 6 M³ reals (H, then G and G″); pressure: 7 (hybrid: H, s; G, G″, p)
   DeviceBuffer<Complex<real>> spectrum_;  // the same number of (M/2+1) M² mode blocks
   DeviceBuffer<int> rowCount_, rowStart_, column_, overlap_;
+  DeviceBuffer<int> blockRow_;         // the row of each block (the per-block assembly)
   DeviceBuffer<real> blocks_;
+  int rowSlices_ = 1;                  // the SpMV's slices per block row (see assembleRealSpace)
+  DeviceBuffer<real> slicePartials_;   // the SpMV's 11 partial sums per (row, slice)
   DeviceBuffer<real> pressureBlocks_;  // pressure option: 17 per block, same pattern as blocks_
   DeviceBuffer<real> discardedRows_;   // pressureMoments: the U, W, E rows it does not return (11N);
                                        // sourceFlows: zero F, T, S (11N) and the discarded P (N)
