@@ -6,10 +6,10 @@
 # The stages let scarce GPU time be split over calls to one warm machine: the build folder
 # ($STOKESIAN_GPU_BUILD, default build-gpu) is reused when it is already there.
 #   tests:      configure, build, ctest
-#   benchmarks: benchmark_bd, _pair_forces, _pse (issue #3 default table), _lubrication, _dpstokes,
-#               _se_fts (issue #5), _seasd (issue #7: SEASD and SEASD-nf steps, 20 timed steps per size)
-#   sweeps:     the PSE volume-fraction, tolerance and splitting sweeps of issue #3, a SEASD shear run
-#               (issue #7) and the microroller example at 2^20 particles (issue #4)
+#   benchmarks: benchmark_bd, _se_fts (issue #5), _seasd (issue #7: SEASD and SEASD-nf steps, 20
+#               timed steps per size), _dpstokes, _pse (issue #3 default table), _lubrication, _pair_forces
+#   sweeps:     the PSE volume-fraction sweep of issue #3, the microroller example at 2^20 particles
+#               (issue #4), the PSE tolerance and splitting sweeps and a SEASD shear run (issue #7)
 set -uo pipefail
 out=${1:-gpu-results}
 stage=${2:-all}
@@ -29,22 +29,28 @@ fi
 # Every JSON line goes to one file per stage (the device tool returns at most 8 files). Each
 # benchmark has a time cap, so that one slow case cannot eat the whole device session.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  # Caps sum to ~520 s, inside one 600 s device call; ordered by what the open issues lack most
-  # (#5 SE table, #7 SEASD table, #4 DP-FCM, #3 PSE, then the rest), so a call cut short by the
-  # device budget still brings the first ones back.
-  [ -x "$build/examples/benchmark_se_fts" ] && timeout 90 "$build/examples/benchmark_se_fts" --max-n 1000000 --reps 3 \
-    --max-reference-n 30000 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
+  # Caps sum to ~500 s, inside one 600 s device call; ordered by what the open issues lack most
+  # (#2 benchmark_bd, #5 SE table, #7 SEASD table, #4 DP-FCM, #3 PSE, #6 lubrication, then the
+  # rest), so a call cut short by the device budget still brings the first ones back.
+  [ -x "$build/examples/benchmark_bd" ] && timeout 25 "$build/examples/benchmark_bd" 2>/dev/null | tee -a "$out/benchmarks.json"
+  [ -x "$build/examples/benchmark_se_fts" ] && timeout 100 "$build/examples/benchmark_se_fts" --max-n 1000000 --reps 3 \
+    --max-reference-n 10000 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
   [ -x "$build/examples/benchmark_seasd" ] && timeout 100 "$build/examples/benchmark_seasd" --steps 20 --max-seconds 30 \
     --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
-  for b in benchmark_dpstokes:90 benchmark_pse:90 benchmark_lubrication:60 benchmark_bd:30 benchmark_pair_forces:20; do
+  for b in benchmark_dpstokes:90 benchmark_pse:90 benchmark_lubrication:50 benchmark_pair_forces:15; do
     [ -x "$build/examples/${b%%:*}" ] && timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/benchmarks.json"
   done
-  [ -x "$build/examples/benchmark_seasd" ] && timeout 40 "$build/examples/benchmark_seasd" --min-n 1000 --max-n 10000 \
+  [ -x "$build/examples/benchmark_seasd" ] && timeout 30 "$build/examples/benchmark_seasd" --min-n 1000 --max-n 10000 \
     --steps 10 --model full --inner ic0 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
 fi
 pse=$build/examples/benchmark_pse
 if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
+  # Ordered as the benchmarks: the PSE table at φ = 0.01 and 0.4 (#3), the microrollers at 2^20 (#4),
+  # then the PSE tolerance and splitting sweeps and a SEASD shear run.
   for phi in 0.01 0.4; do timeout 100 "$pse" --phi "$phi" 2>/dev/null | tee -a "$out/sweeps.json"; done
+  # The microroller example at 2^20 particles, a few steps (issue #4: "at up to 10^6 particles").
+  (mkdir -p /tmp/rollers && cd /tmp/rollers && timeout 150 "$build/examples/microrollers" --particles 1048576 \
+     --steps 20 --output-every 10 --log-level warning 2>&1 | tail -3; cat microrollers_velocity.dat) | tee "$out/microrollers.txt"
   timeout 120 "$pse" --tolerance 1e-4 --max-n 1000000 2>/dev/null | tee -a "$out/sweeps.json"
   for xi in 0.3 0.4 0.5; do
     timeout 60 "$pse" --xi "$xi" --min-n 2000000 --max-n 2000000 --max-reference-n 0 2>/dev/null | tee -a "$out/sweeps.json"
@@ -52,7 +58,4 @@ if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
   # SEASD under shear (issue #7): N = 200, φ = 0.45, λ = 2, y₂ = 0.5 at Pe = 10, 2000 steps (2 strain units).
   [ -x "$build/examples/seasd_shear" ] && (mkdir -p /tmp/shear && cd /tmp/shear && timeout 150 "$build/examples/seasd_shear" \
      --particles 200 --peclet 10 --steps 2000 --output-every 20 --log-level warning 2>/dev/null | tail -1) | tee -a "$out/sweeps.json"
-  # The microroller example at 2^20 particles, a few steps (issue #4: "at up to 10^6 particles").
-  (mkdir -p /tmp/rollers && cd /tmp/rollers && timeout 150 "$build/examples/microrollers" --particles 1048576 \
-     --steps 20 --output-every 10 --log-level warning 2>&1 | tail -3; cat microrollers_velocity.dat) | tee "$out/microrollers.txt"
 fi
