@@ -2,7 +2,10 @@
 // fraction phi in a cubic periodic box, one JSON line per N (N = 1e4, 2e4, 4e4, 1e5, 2e5, ... within
 // [--min-n, --max-n]):
 //   {"what":"pse","N":...,"time_mf_s":...,"time_sample_s":...,"time_step_s":...,"lanczos_iterations":...,...}
-//  * time_mf_s:     one M·F (apply: wave space + real space);
+//  * time_mf_s:     one M·F (apply: wave space + real space) at the ξ chosen for a BD step (the
+//                   default workload weight realProductsPerWaveProduct = 5, PSEMobility.h);
+//  * time_mf_alone_s, xi_mf_alone, grid_mf_alone: one M·F at the ξ the cost model picks for M·F
+//                   alone (realProductsPerWaveProduct = 1), what a deterministic user would set;
 //  * error:         relative 2-norm error of M·F against PSE at a 100x tighter tolerance (at most
 //                   1e-5), for N <= --max-reference-n (default 2e5); -1 where not computed;
 //  * time_real_s, time_wave_s: its two halves alone (applyRealSpace, applyWaveSpace); with
@@ -106,22 +109,37 @@ int main(int argc, char** argv) {
         }
         error = std::sqrt(diff / norm);
       }
-      // The two halves of M·F, for calibrating the cost model's realCost : waveCost.
+      // The two halves of M·F, for calibrating the cost model's constants.
       timer.restart();
       for (int k = 0; k < reps; ++k) pse.applyRealSpace(forces, velocities);
       const double realPart = timer.seconds() / reps;
       timer.restart();
       for (int k = 0; k < reps; ++k) pse.applyWaveSpace(forces, velocities);
       const double wavePart = timer.seconds() / reps;
+      // M·F at the splitting parameter chosen for M·F alone (last: its set-up may reorder the particles).
+      PSEMobility::Parameters mfp = pp;
+      mfp.realProductsPerWaveProduct = 1;
+      PSEMobility alone(mfp);
+      {
+        SimulationState state;
+        state.box = box;
+        state.viscosity = 1;
+        alone.setConfiguration(particles, state);
+      }
+      for (int k = 0; k < 2; ++k) alone.apply(forces, nullptr, velocities, nullptr);
+      timer.restart();
+      for (int k = 0; k < reps; ++k) alone.apply(forces, nullptr, velocities, nullptr);
+      const double mfAlone = timer.seconds() / reps;
       const PSEMobility::Chosen c = pse.chosen();
       std::printf("{\"what\":\"pse\",\"N\":%ld,\"phi\":%.3f,\"L\":%.4f,\"tolerance\":%.1e,\"reps\":%d,"
-                  "\"error\":%.3e,\"time_mf_s\":%.6e,\"time_real_s\":%.6e,\"time_wave_s\":%.6e,\"time_sample_s\":%.6e,\"time_mf_and_sample_s\":%.6e,\"time_step_s\":%.6e,"
+                  "\"error\":%.3e,\"time_mf_s\":%.6e,\"time_mf_alone_s\":%.6e,\"xi_mf_alone\":%.5f,\"grid_mf_alone\":[%d,%d,%d],\"time_real_s\":%.6e,\"time_wave_s\":%.6e,\"time_sample_s\":%.6e,\"time_mf_and_sample_s\":%.6e,\"time_step_s\":%.6e,"
                   "\"lanczos_iterations\":%.2f,\"lanczos_relative_change\":%.3e,"
                   "\"xi\":%.5f,\"r_c\":%.5f,\"k_cut\":%.5f,\"grid\":[%d,%d,%d],\"support\":[%d,%d,%d],"
                   "\"m\":%.4f,\"sigma\":%.5f,\"eta_SE\":%.4f,\"skin\":%.4f,\"cost_real\":%.4e,\"cost_wave\":%.4e,"
                   "\"forces\":\"SoftRepulsion\","
                   "\"backend\":\"%s\",\"real\":\"%s\",\"gpu\":\"%s\"}\n",
-                  n, phi, double(L), tolerance, reps, error, mf, realPart, wavePart, sample, mfAndSample, step, iterations / reps,
+                  n, phi, double(L), tolerance, reps, error, mf, mfAlone, alone.chosen().xi, alone.chosen().grid.x,
+                  alone.chosen().grid.y, alone.chosen().grid.z, realPart, wavePart, sample, mfAndSample, step, iterations / reps,
                   pse.report().lanczosRelativeChange, c.xi, c.rCut, c.kCut, c.grid.x, c.grid.y, c.grid.z,
                   c.support.x, c.support.y, c.support.z, c.m, c.sigma, c.etaSE, c.skin, c.costReal, c.costWave, backendName,
                   sizeof(real) == 4 ? "float" : "double", system.deviceName().c_str());

@@ -372,7 +372,7 @@ std::string PSEMobility::parametersAt(double xi, double skin, const Box& box, do
   // Cost model (Sec. II C, Eq. (22) with the measured rules above instead of its power laws).
   const double G = double(n[0]) * n[1] * n[2], P3 = double(support[0]) * support[1] * support[2];
   c.costReal = realCost * N * (4 * pi / 3) * c.rCut * c.rCut * c.rCut * (N / volume);
-  c.costWave = waveCost * (G * std::log2(G) + N * P3);
+  c.costWave = gridCost * G * std::log2(G) + spreadCost * N * P3;
   return {};
 }
 
@@ -429,8 +429,8 @@ void PSEMobility::choose(ParticleData& particles, const Box& box, real radius) {
     require(found, "PSEMobility: no splitting parameter xi fits the box: ",
             lastWhy.empty() ? detail::concat("xi = ", xiFit, " (r_c fitting half the box ", halfWidth, ")") : lastWhy);
     log(LogLevel::Info, "PSEMobility: automatic xi a = ", c.xi * a, " minimises the cost model: real ", c.costReal,
-        " (", realCost, " x N x (4 pi/3) r_c^3 n), wave ", c.costWave, " (", waveCost,
-        " x (G log2 G + N P^3)), workload ", parameters_.realProductsPerWaveProduct, " x real + wave over xi a in [", std::max(0.1, xiFit * a),
+        " (", realCost, " x N x (4 pi/3) r_c^3 n), wave ", c.costWave, " (", gridCost, " x G log2 G + ", spreadCost,
+        " x N P^3), workload ", parameters_.realProductsPerWaveProduct, " x real + wave over xi a in [", std::max(0.1, xiFit * a),
         ", ", std::max(2.0, xiFit * a), "]");
   }
   const int n[3] = {c.grid.x, c.grid.y, c.grid.z};

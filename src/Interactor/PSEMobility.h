@@ -30,15 +30,22 @@
 // supports P_a = ⌈2mσ/h_a⌉, the grid refined by 5% steps while η_SE > 0.9 (parametersAt(ξ)).
 // Automatic ξ (Parameters::xi == 0): the minimum of the cost model of Sec. II C (Eq. (22), with the
 // rules above in place of its power laws)
-//   cost(ξ) = realCost · N · (4π/3) r_c(ξ)³ · N/V  +  waveCost · (G(ξ) log₂ G(ξ) + N · P_x P_y P_z(ξ)),
+//   cost(ξ) = realCost · N · (4π/3) r_c(ξ)³ · N/V  +  gridCost · G(ξ) log₂ G(ξ)  +  spreadCost · N · P_x P_y P_z(ξ),
 // G the grid points, over 41 log-spaced ξa in [0.1, 2] plus the smallest ξ whose r_c + skin fits
 // half the box (skin min(0.4a, 0.1 half width) unless given), among the candidates that fit; where
-// none in [0.1, 2]/a fits, that smallest fitting ξ. realCost = 1 (one neighbour pair: minimum image,
-// √, table interpolation, 3x3 apply, ~40 flops) and waveCost = 0.5 (per grid point per log₂: R2C +
-// C2R of 3 grids ~15 flops; per particle per support point: spread + interpolate of 3 components,
-// ~12 flops with scattered/atomic access) are operation-count ESTIMATES, relative, to be
-// calibrated on the GPU by timing applyRealSpace and applyWaveSpace. Only their ratio matters. The
-// real-space term does not count the skin. What is minimised is the cost of the workload
+// none in [0.1, 2]/a fits, that smallest fitting ξ. The constants are per neighbour pair within r_c,
+// per grid point per log₂ G (R2C + C2R of 3 grids and the Green's-function multiply) and per
+// particle per support point (spread + interpolate of 3 components); only their ratios matter,
+// realCost = 1. Measured (benchmark_pse: time_real_s / pairs, and a least-squares fit of
+// time_wave_s to the two wave terms over N = 4e5 … 4e6, φ = 0.01, 0.1, 0.4, tolerances 1e-3 and
+// 1e-4, 17 runs within 25%):
+//   CUDA, H100 (float): 7.6 ps per pair, 4.3 ps per grid point·log₂, 20.9 ps per particle·support
+//     point, so gridCost = 0.57 and spreadCost = 2.8;
+//   CPU (2 OpenMP threads, float): the earlier operation-count estimates gridCost = spreadCost = 0.5
+//     predict the real : wave time ratio to within 1.0-1.5 (N = 4e4, 1e5; φ = 0.1, 0.4), and stay.
+// The spreading term does not depend on ξ at a fixed support (P follows from the tolerance alone),
+// so it sets the reported cost, not the choice. The real-space term does not count the skin.
+// What is minimised is the cost of the workload
 // realProductsPerWaveProduct · cost_real + cost_wave: a BD step (BrownianHydrodynamics, through
 // applyWithNoise) does one wave-space pass (M·F and the wave-space noise together) and 1 + ~4-5
 // real-space products (M·F and the Lanczos iterations of the real-space sample at tolerance 1e-3),
@@ -101,11 +108,12 @@ class PSEMobility : public Mobility {
     Int3 support{0, 0, 0}; // kernel support per axis
     double skin = 0;
     int tableSize = 0;     // real-space table entries
-    double costReal = 0, costWave = 0;  // the cost model's two terms at this ξ (realCost, waveCost units)
+    double costReal = 0, costWave = 0;  // the cost model's terms at this ξ: real, and grid + spread
   };
-  // Relative cost constants of the automatic ξ (estimates, see above; to be calibrated on the GPU).
-  static constexpr double realCost = 1.0;  // per neighbour pair within r_c
-  static constexpr double waveCost = 0.5;  // per grid point per log₂ G, and per particle per support point
+  // Relative cost constants of the automatic ξ (measured per backend, see above).
+  static constexpr double realCost = 1.0;                           // per neighbour pair within r_c
+  static constexpr double gridCost = backendIsCuda ? 0.57 : 0.5;    // per grid point per log₂ G
+  static constexpr double spreadCost = backendIsCuda ? 2.8 : 0.5;   // per particle per support point
 
   PSEMobility() : PSEMobility(Parameters{}) {}
   explicit PSEMobility(const Parameters& parameters);
