@@ -84,6 +84,9 @@ int main(int argc, char** argv) {
       timer.restart();
       for (int k = 0; k < reps; ++k) pse.applyWithNoise(forces, nullptr, real(1), 3, std::uint64_t(200 + k), velocities, nullptr);
       const double mfAndSample = timer.seconds() / reps;
+      SimulationState state;  // for the solvers configured directly below (viscosity 1, as the BD run)
+      state.box = box;
+      state.viscosity = 1;
       // Accuracy where affordable (N <= --max-reference-n): against PSE at a 100x tighter tolerance
       // (at most 1e-5, near the float floor; test_pse validates PSE itself against the Ewald sum).
       double error = -1;
@@ -92,9 +95,6 @@ int main(int argc, char** argv) {
         rp.tolerance = std::max(1e-5, tolerance / 100);
         rp.xi = 0;
         PSEMobility reference(rp);
-        SimulationState state;
-        state.box = box;
-        state.viscosity = 1;
         reference.setConfiguration(particles, state);
         pse.setConfiguration(particles, state);  // both see the same particle order
         DeviceBuffer<Real3> want;
@@ -120,12 +120,7 @@ int main(int argc, char** argv) {
       PSEMobility::Parameters mfp = pp;
       mfp.realProductsPerWaveProduct = 1;
       PSEMobility alone(mfp);
-      {
-        SimulationState state;
-        state.box = box;
-        state.viscosity = 1;
-        alone.setConfiguration(particles, state);
-      }
+      alone.setConfiguration(particles, state);
       for (int k = 0; k < 2; ++k) alone.apply(forces, nullptr, velocities, nullptr);
       timer.restart();
       for (int k = 0; k < reps; ++k) alone.apply(forces, nullptr, velocities, nullptr);
