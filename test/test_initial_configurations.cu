@@ -69,3 +69,33 @@ TEST(InitialConfigurations, RandomHardSpheresRejectsImpossiblePackings) {
   });
   EXPECT_NE(m.find("above 0.62"), std::string::npos) << m;
 }
+
+// The tiled suspension: k³ copies of one cell, the composition of bidisperseSuspension, no overlaps
+// under the big box's minimum image (the seams included), and each copy its cell shifted by whole
+// cell lengths (the same point modulo the cell's period).
+TEST(InitialConfigurations, TiledHardSpheresRepeatTheCellWithoutOverlaps) {
+  const double phi = 0.3, contact = 1.01;
+  const TiledSuspension t = tiledBidisperseHardSpheres(400, phi, 2, 0.5, 5, 0, contact, 60);
+  ASSERT_EQ(t.copiesPerAxis, 2);  // ⌈∛(400/60)⌉
+  const BidisperseSuspension cell = bidisperseSuspension(50, phi, 2, 0.5);
+  const int n = int(t.positions.size()), m = 50;
+  ASSERT_EQ(n, 8 * m);
+  ASSERT_EQ(t.suspension.radii.size(), std::size_t(n));
+  EXPECT_EQ(t.suspension.large, 8 * cell.large);
+  EXPECT_NEAR(t.suspension.boxLength, 2 * cell.boxLength, 1e-5 * cell.boxLength);
+  const Box box = Box::periodic(t.suspension.boxLength), cellBox = Box::periodic(cell.boxLength);
+  double worst = 1e300;  // smallest r / (contact (a_i + a_j))
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const Real3 d = box.minimumImage(t.positions[i] - t.positions[j]);
+      const double r = std::sqrt(double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z);
+      worst = std::min(worst, r / (contact * (double(t.suspension.radii[i]) + t.suspension.radii[j])));
+    }
+  EXPECT_GE(worst, 1 - 1e-5);
+  for (int c = 1; c < 8; ++c)
+    for (int i = 0; i < m; ++i) {
+      EXPECT_EQ(t.suspension.radii[c * m + i], cell.radii[i]);
+      const Real3 d = cellBox.minimumImage(t.positions[c * m + i] - t.positions[i]);
+      EXPECT_LT(std::sqrt(double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z), 1e-4) << "copy " << c << ", sphere " << i;
+    }
+}

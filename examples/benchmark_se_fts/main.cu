@@ -55,15 +55,18 @@ int main(int argc, char** argv) {
   const long maxReferenceN = system.option("--max-reference-n", 10000L);
   require(reps > 0, "benchmark_se_fts: --reps must be positive, got ", reps);
   const double eta = 1, referenceFloor = sizeof(real) == 8 ? 1e-10 : 1e-6;
-  for (long n : {1000L, 3000L, 10000L, 30000L, 100000L, 300000L, 1000000L}) {
-    if (n < minN || n > maxN) continue;
+  for (long requested : {1000L, 3000L, 10000L, 30000L, 100000L, 300000L, 1000000L}) {
+    if (requested < minN || requested > maxN) continue;
     for (double phi : phis) {
-      const BidisperseSuspension s = bidisperseSuspension(int(n), phi, 2, 0.5);
+      // The timing does not depend on how equilibrated the structure is: no Monte Carlo at full
+      // size, and beyond 3000 spheres copies of a 3000-sphere cell (N within 0.1% of the request).
+      const TiledSuspension t = tiledBidisperseHardSpheres(int(requested), phi, 2, 0.5, system.seed(), 0, 1.001);
+      const BidisperseSuspension& s = t.suspension;
+      const long n = long(t.positions.size());
       const Box box = Box::periodic(s.boxLength);
       ParticleData particles(system, int(n));
       particles.setRadii(s.radii);
-      // The timing does not depend on how equilibrated the structure is: no Monte Carlo at full size.
-      particles.setPositions(randomHardSpheres(box, s.radii, system.seed(), /*monteCarloSweeps=*/0, 1.001));
+      particles.setPositions(t.positions);
       // Eq. (78)'s test vectors: ‖F_i‖ = ‖T_i‖ = ‖S_i‖ = 1 in random directions.
       std::mt19937_64 gen(system.seed());
       std::normal_distribution<double> normal;

@@ -42,18 +42,21 @@ int main(int argc, char** argv) {
   if (which != "nf") models.push_back("full");
   if (which != "full") models.push_back("nf");
   std::vector<bool> stopped(models.size(), false);
-  for (long n : {100L, 300L, 1000L, 3000L, 10000L, 30000L, 100000L, 300000L, 1000000L}) {
-    if (n < minN || n > maxN) continue;
+  for (long requested : {100L, 300L, 1000L, 3000L, 10000L, 30000L, 100000L, 300000L, 1000000L}) {
+    if (requested < minN || requested > maxN) continue;
     for (std::size_t m = 0; m < models.size(); ++m) {
       if (stopped[m]) continue;
       const std::string& model = models[m];
-      const BidisperseSuspension suspension = bidisperseSuspension(int(n), phi, lambda, y2);
-      const double hardCore = 1 / (1 - delta);
+      // Beyond 3000 spheres, copies of a 3000-sphere cell (randomHardSpheres at φ = 0.45 takes
+      // minutes for 10⁴ spheres; N within 0.1% of the request).
+      const TiledSuspension tiled = tiledBidisperseHardSpheres(int(requested), phi, lambda, y2, system.seed(),
+                                                               /*monteCarloSweeps=*/300, 1 / (1 - delta));
+      const BidisperseSuspension& suspension = tiled.suspension;
+      const long n = long(tiled.positions.size());
       ParticleData particles(system, int(n));
       particles.setRadii(suspension.radii);
       particles.setTypes(suspension.types);
-      particles.setPositions(randomHardSpheres(Box::periodic(suspension.boxLength), suspension.radii, system.seed(),
-                                               /*monteCarloSweeps=*/300, hardCore));
+      particles.setPositions(tiled.positions);
       SpectralEwaldFTS::Parameters far;
       far.tolerance = tolerance;
       StokesianDynamics::Parameters p;

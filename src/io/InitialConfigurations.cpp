@@ -168,6 +168,36 @@ BidisperseSuspension bidisperseSuspension(int n, double phi, double sizeRatio, d
   return s;
 }
 
+TiledSuspension tiledBidisperseHardSpheres(int n, double phi, double sizeRatio, double largeVolumeFraction,
+                                           std::uint64_t seed, int monteCarloSweeps, double contactFactor,
+                                           int cellSize) {
+  require(n > 0, "tiledBidisperseHardSpheres: number of spheres ", n, " (must be positive)");
+  require(cellSize > 0, "tiledBidisperseHardSpheres: cell size ", cellSize, " (must be positive)");
+  const int k = std::max(1, int(std::ceil(std::cbrt(double(n) / cellSize) - 1e-9)));
+  const long copies = long(k) * k * k;
+  const int m = std::max(1, int(std::lround(double(n) / copies)));
+  const BidisperseSuspension cell = bidisperseSuspension(m, phi, sizeRatio, largeVolumeFraction);
+  const std::vector<Real3> x = randomHardSpheres(Box::periodic(cell.boxLength), cell.radii, seed, monteCarloSweeps,
+                                                 contactFactor);
+  TiledSuspension t;
+  t.copiesPerAxis = k;
+  t.suspension.large = int(copies * cell.large);
+  const double L = double(cell.boxLength), big = k * L;
+  t.suspension.boxLength = real(big);
+  for (int cz = 0; cz < k; ++cz)
+    for (int cy = 0; cy < k; ++cy)
+      for (int cx = 0; cx < k; ++cx)
+        for (int i = 0; i < m; ++i) {
+          // the cell's point shifted by (cx, cy, cz) cells, re-centred on the big box [-big/2, big/2)
+          const double p[3] = {double(x[i].x) + (cx + 0.5) * L - 0.5 * big, double(x[i].y) + (cy + 0.5) * L - 0.5 * big,
+                               double(x[i].z) + (cz + 0.5) * L - 0.5 * big};
+          t.positions.push_back({real(p[0]), real(p[1]), real(p[2])});
+          t.suspension.radii.push_back(cell.radii[i]);
+          t.suspension.types.push_back(cell.types[i]);
+        }
+  return t;
+}
+
 std::vector<Real3> randomHardSpheres(const Box& box, const std::vector<real>& radii, std::uint64_t seed,
                                      int monteCarloSweeps, double contactFactor) {
   const int n = int(radii.size());

@@ -56,6 +56,24 @@ double largeNumberFraction(double sizeRatio, double largeVolumeFraction);
 std::vector<Real3> randomHardSpheres(const Box& box, const std::vector<real>& radii, std::uint64_t seed,
                                      int monteCarloSweeps = 1000, double contactFactor = 1);
 
+// A bidisperse suspension (bidisperseSuspension's radii and types) of about n spheres at random
+// hard-sphere positions, for benchmarks at large N: k³ periodic copies, k = ⌈∛(n / cellSize)⌉, of
+// one randomHardSpheres cell of round(n / k³) spheres (seed, monteCarloSweeps and contactFactor as
+// there), so it costs one cell's generation (randomHardSpheres itself takes ~50 s for 10⁴ spheres
+// at φ = 0.45 on one core, in its overlap relaxation). The structure repeats with the cell's
+// period; the distances between copies are the cell's periodic-image distances, so no two spheres
+// overlap. k³ · round(n / k³) spheres in copy-major order (copy c holds c·m … c·m + m - 1, the
+// large spheres first within each copy); suspension.large counts all copies' large spheres and
+// suspension.boxLength is k times the cell's. k = 1 is randomHardSpheres in the whole box.
+struct TiledSuspension {
+  BidisperseSuspension suspension;
+  std::vector<Real3> positions;
+  int copiesPerAxis = 1;
+};
+TiledSuspension tiledBidisperseHardSpheres(int n, double phi, double sizeRatio, double largeVolumeFraction,
+                                           std::uint64_t seed, int monteCarloSweeps = 0, double contactFactor = 1,
+                                           int cellSize = 3000);
+
 // Lattice spacing cubicLattice() would use, so callers can check it exceeds a contact distance.
 real cubicLatticeSpacing(const Box& box, int n);
 
