@@ -30,6 +30,7 @@
 #include "core/Box.h"
 #include "core/ParticleData.h"
 #include "core/System.h"
+#include "io/InitialConfigurations.h"
 #include "reference/PeriodicFTSEwald.h"
 #include "utils/Error.h"
 
@@ -454,6 +455,54 @@ TEST(SpectralEwaldFTS, BadInputIsRejectedNamingTheValue) {
   DeviceBuffer<real> S(15), E;
   F.fillZero(), T.fillZero(), S.fillZero();
   EXPECT_NE(messageOf([&] { se.apply(F, T, S, U, W, E); }).find("2 torques for 3 particles"), std::string::npos);
+}
+
+// (f) The memory budget of the real-space matrix (Parameters::maxMatrixBytes): a budget below the
+// cost model's choice lowers r_c to one whose matrix fits, at the same accuracy (the two products
+// differ by much less than the tolerance each meets); a budget not even r_min fits is refused,
+// naming the bytes. N = 1000 at φ = 0.45 (λ = 2, y₂ = 0.5): the unconstrained choice has ~400 blocks
+// per row, r_c ≈ 11.7.
+TEST(SpectralEwaldFTS, RealSpaceMatrixKeepsToTheMemoryBudget) {
+  System system{System::Parameters{7, 0, "warning"}};
+  const TiledSuspension t = tiledBidisperseHardSpheres(1000, 0.45, 2, 0.5, 3, 0, 1.001, 125);
+  const int n = int(t.positions.size());
+  ParticleData particles(system, n);
+  particles.setRadii(t.suspension.radii);
+  particles.setPositions(t.positions);
+  const Box box = Box::periodic(t.suspension.boxLength);
+  const GrandMobilitySegments seg{n};
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g;
+  std::vector<real> in(seg.size());
+  for (real& v : in) v = real(g(rng));
+  const DeviceBuffer<real> dIn(in);
+  const double bytesPerBlock = 121 * sizeof(real) + 2 * sizeof(int);
+  auto product = [&](double budget, SpectralEwaldFTS::Chosen& chosen) {
+    SpectralEwaldFTS::Parameters p;
+    p.tolerance = 1e-3;
+    p.maxMatrixBytes = budget;
+    SpectralEwaldFTS se(p);
+    se.setConfiguration(particles, box, 1);
+    DeviceBuffer<real> out(seg.size());
+    se.applySegments(dIn.data(), out.data());
+    chosen = se.chosen();
+    return out.toHost();
+  };
+  SpectralEwaldFTS::Chosen free, limited;
+  const std::vector<real> want = product(0, free);
+  const double budget = 0.5 * double(free.blocks) * bytesPerBlock;
+  const std::vector<real> got = product(budget, limited);
+  EXPECT_LT(limited.rCut, 0.9 * free.rCut);
+  EXPECT_LE(double(limited.blocks) * bytesPerBlock, budget);
+  double diff = 0, norm = 0;
+  for (std::size_t k = 0; k < got.size(); ++k) diff = std::max(diff, std::abs(double(got[k]) - want[k])), norm = std::max(norm, std::abs(double(want[k])));
+  EXPECT_LT(diff / norm, 2e-4) << "r_c " << free.rCut << " -> " << limited.rCut;
+  std::printf("budget %.3g bytes: r_c %.2f -> %.2f, blocks %lld -> %lld, max difference / max |M x| %.2e\n", budget,
+              free.rCut, limited.rCut, free.blocks, limited.blocks, diff / norm);
+  SpectralEwaldFTS::Chosen none;
+  const std::string m = messageOf([&] { product(1e6, none); });
+  EXPECT_NE(m.find("more than the budget of 1000000 bytes"), std::string::npos) << m;
+  EXPECT_NE(m.find("maxMatrixBytes"), std::string::npos) << m;
 }
 
 // ============================ (g) the pressure moment (Parameters::pressure) =====================

@@ -23,6 +23,9 @@ void fillZero(void* device, std::size_t bytes, const Stream& stream);
 // (cudaMemGetInfo: everything on the GPU, this process's context, FFT work areas and other
 // processes included); on the CPU the bytes of the library's live allocations.
 std::size_t bytesInUse();
+// Memory free for new allocations now: on CUDA the device's free memory (cudaMemGetInfo), on the
+// CPU the free physical memory (sysconf _SC_AVPHYS_PAGES). For choosing sizes that must fit.
+std::size_t bytesAvailable();
 }  // namespace memory
 
 template <class T>

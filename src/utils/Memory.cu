@@ -4,6 +4,8 @@
 #include <cstring>
 #include <utility>
 
+#include <unistd.h>  // sysconf (the CPU backend's bytesAvailable)
+
 #include "utils/Backend.h"  // STOKESIAN_BACKEND_CUDA: which half of this file is compiled
 #include "utils/Buffer.h"
 #include "utils/Error.h"
@@ -59,6 +61,11 @@ std::size_t bytesInUse() {
   SK_CUDA_CHECK(cudaMemGetInfo(&freeBytes, &totalBytes));
   return totalBytes - freeBytes;
 }
+std::size_t bytesAvailable() {
+  std::size_t freeBytes = 0, totalBytes = 0;
+  SK_CUDA_CHECK(cudaMemGetInfo(&freeBytes, &totalBytes));
+  return freeBytes;
+}
 }  // namespace memory
 
 Stream Stream::create() {
@@ -98,6 +105,10 @@ void release(void* pointer) noexcept {
   std::free(p);
 }
 std::size_t bytesInUse() { return liveBytes.load(); }
+std::size_t bytesAvailable() {
+  const long pages = sysconf(_SC_AVPHYS_PAGES), pageSize = sysconf(_SC_PAGESIZE);
+  return pages > 0 && pageSize > 0 ? std::size_t(pages) * std::size_t(pageSize) : 0;
+}
 void copyToDevice(void* device, const void* host, std::size_t bytes) { std::memcpy(device, host, bytes); }
 void copyToHost(void* host, const void* device, std::size_t bytes) { std::memcpy(host, device, bytes); }
 void copyOnDevice(void* destination, const void* source, std::size_t bytes, const Stream&) {

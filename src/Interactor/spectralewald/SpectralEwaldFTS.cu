@@ -672,6 +672,8 @@ SpectralEwaldFTS::SpectralEwaldFTS(const Parameters& p) : parameters_(p) {
   require(std::isfinite(p.shape) && p.shape >= 0, "SpectralEwaldFTS: shape m must be > 0 (0: sqrt(pi P)), got ",
           p.shape);
   require(std::isfinite(p.skin), "SpectralEwaldFTS: skin must be finite, got ", p.skin);
+  require(std::isfinite(p.maxMatrixBytes) && p.maxMatrixBytes >= 0,
+          "SpectralEwaldFTS: maxMatrixBytes must be >= 0 (0: automatic), got ", p.maxMatrixBytes);
 }
 SpectralEwaldFTS::~SpectralEwaldFTS() = default;
 SpectralEwaldFTS::SpectralEwaldFTS(SpectralEwaldFTS&&) noexcept = default;
@@ -734,6 +736,16 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
     if (imageSum(rc)) out.costReal += costImageCheck * double(n) * n * images(rc);
     out.costWave = costWave * (G * std::log2(G) + n * P3);
   };
+  // The real-space matrix's memory at r_c: estimated blocks (the diagonal plus the pairs within r_c
+  // at the mean density; all n on the image path at most) times the bytes per block (121 entries,
+  // column and row indices, and the 17 pressure entries with the pressure option).
+  const double bytesPerBlock =
+      blockEntries * sizeof(real) + 2 * sizeof(int) + (p.pressure ? pressureBlockEntries * sizeof(real) : 0);
+  auto matrixBytes = [&](double rc) {
+    const double perRow = std::min(double(n), 1 + density * (4 * pi / 3) * rc * rc * rc);
+    return double(n) * perRow * bytesPerBlock;
+  };
+  const double budget = p.maxMatrixBytes > 0 ? p.maxMatrixBytes : 0.4 * double(memory::bytesAvailable());
   // Largest r_c the image loop accepts (K_d ≤ maxImageRange along every axis).
   const double rcImageLimit = (maxImageRange + 0.5 - 1e-6) * std::min({spacing[0], spacing[1], spacing[2]});
   if (p.xi > 0 && p.rCut > 0) {
@@ -753,10 +765,15 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
     const double rcList = 0.999 * (halfWidth - skin);
     const double rcMax = std::min(std::max(rcList, s / xiFloor), rcImageLimit);
     const double rcMin = std::min(std::max(2 * aMax, s * aMax), rcMax);
+    require(matrixBytes(rcMin) <= budget, "SpectralEwaldFTS: the real-space matrix needs about ", matrixBytes(rcMin),
+            " bytes at the smallest cutoff r_c = ", rcMin, " (xi a_max = ", s / rcMin * aMax, ") for ", n,
+            " spheres at tolerance ", eps, ", more than the budget of ", budget,
+            " bytes (Parameters::maxMatrixBytes; default 40% of the free memory): fewer spheres or a looser tolerance");
     bool found = false;
     const int candidates = 48;
     for (int k = 0; k < candidates; ++k) {
       const double rc = rcMin * std::pow(rcMax / rcMin, double(k) / (candidates - 1));
+      if (matrixBytes(rc) > budget) break;  // r_c ascends: larger ones need more
       Chosen trial = c;
       trial.rCut = rc, trial.xi = s / rc;
       const int M = gridFor(trial.xi);
@@ -769,6 +786,9 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
     require(imageRange(c.rCut, d) <= maxImageRange, "SpectralEwaldFTS: real-space cutoff r_c = ", c.rCut,
             " needs lattice images up to ", imageRange(c.rCut, d), " box lengths away along ", "xyz"[d], " in ",
             box.describe(), " (at most ", maxImageRange, "; raise xi or enlarge the box)");
+  require(matrixBytes(c.rCut) <= budget, "SpectralEwaldFTS: the real-space matrix needs about ", matrixBytes(c.rCut),
+          " bytes at r_c = ", c.rCut, " for ", n, " spheres, more than the budget of ", budget,
+          " bytes (Parameters::maxMatrixBytes; default 40% of the free memory): raise xi or lower r_c");
   c.imageSum = imageSum(c.rCut);
   for (int d = 0; d < 3; ++d) c.imageRange[d] = c.imageSum ? imageRange(c.rCut, d) : 0;
   c.skin = c.imageSum ? 0.0 : skin;  // the image path builds no neighbour list

@@ -102,6 +102,12 @@
 //    r_c = 8.5, ξ a_max = 1.06, ε = 1e-3, γ = 0.5; P = 15, M = 128 fix it), which the automatic
 //    choice no longer does. An explicit ξ gives r_c = s/ξ, an explicit r_c gives ξ = s/r_c, both
 //    explicit are used as given; either is refused (naming r_c and the box) when K_d > maxImageRange.
+// Memory: the real-space matrix holds ~N (1 + n (4π/3) r_c³) blocks of 121 reals (484 bytes in
+// float), which at φ = 0.1, ε = 1e-3 and the r_c ≈ 20 a₁ of the cost model is ~8 GB for N = 3·10⁴.
+// The automatic r_c is therefore the cheapest candidate whose estimated matrix fits
+// Parameters::maxMatrixBytes (default 40% of the memory free at the choice); where not even r_min
+// fits, and for explicit ξ or r_c beyond it, setConfiguration throws InvalidArgument naming the
+// bytes needed and the budget.
 // The choice is logged (info) and returned by chosen().
 //
 // ---- Pressure moment (Parameters::pressure, default off; SEASD Sec. 2.3) -------------------------
@@ -167,6 +173,8 @@ class SpectralEwaldFTS : public GrandMobility {
                               // beyond half the box selects the image sum (see the top)
     Faxen faxen = Faxen::hybrid;
     bool pressure = false;    // the compressible pressure moment (see the top): applyWithPressure
+    double maxMatrixBytes = 0;  // memory budget of the real-space matrix; 0: 40% of the memory free
+                                // when the parameters are chosen (memory::bytesAvailable; see the top)
   };
   struct Chosen {
     double xi = 0, rCut = 0, kCut = 0, skin = 0;  // skin 0 on the image-sum path (no neighbour list)
