@@ -6,10 +6,12 @@
 # The stages let scarce GPU time be split over calls to one warm machine: the build folder
 # ($STOKESIAN_GPU_BUILD, default build-gpu) is reused when it is already there.
 #   tests:      configure, build, ctest
-#   benchmarks: benchmark_bd, _se_fts (issue #5), _seasd (issue #7: SEASD and SEASD-nf steps, 20
-#               timed steps per size), _dpstokes, _pse (issue #3 default table), _lubrication, _pair_forces
-#   sweeps:     the PSE volume-fraction sweep of issue #3, the microroller example at 2^20 particles
-#               (issue #4), the PSE tolerance and splitting sweeps and a SEASD shear run (issue #7)
+#   benchmarks: benchmark_se_fts (issue #5), _seasd (issue #7: SEASD and SEASD-nf, 10 timed steps
+#               per size), _dpstokes (slit; wall with torques at N >= 4e5), _pse (issue #3 default
+#               table), _lubrication, _bd, _pair_forces
+#   sweeps:     the PSE volume-fraction sweep of issue #3, the bottom-wall DP-FCM table, the
+#               microroller example at 2^20 particles (issue #4), the PSE tolerance and splitting
+#               sweeps and a SEASD shear run (issue #7)
 set -uo pipefail
 out=${1:-gpu-results}
 stage=${2:-all}
@@ -29,25 +31,27 @@ fi
 # Every JSON line goes to one file per stage (the device tool returns at most 8 files). Each
 # benchmark has a time cap, so that one slow case cannot eat the whole device session.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  # Caps sum to ~500 s, inside one 600 s device call; ordered by what the open issues lack most
-  # (#2 benchmark_bd, #5 SE table, #7 SEASD table, #4 DP-FCM, #3 PSE, #6 lubrication, then the
-  # rest), so a call cut short by the device budget still brings the first ones back.
-  [ -x "$build/examples/benchmark_bd" ] && timeout 25 "$build/examples/benchmark_bd" 2>/dev/null | tee -a "$out/benchmarks.json"
-  [ -x "$build/examples/benchmark_se_fts" ] && timeout 100 "$build/examples/benchmark_se_fts" --max-n 1000000 --reps 3 \
+  # Caps sum to ~560 s, inside one 600 s device call; ordered by what the open issues lack most
+  # (#5 SE table to 1e6, #7 SEASD table to 1e4+, #4 DP-FCM slit and w = 6 at 1e6, #3 PSE after the
+  # H100 calibration, then #6, #2 and the pair forces, measured once already), so a call cut short
+  # by the device budget still brings the first ones back.
+  [ -x "$build/examples/benchmark_se_fts" ] && timeout 150 "$build/examples/benchmark_se_fts" --max-n 1000000 --reps 3 \
     --max-reference-n 10000 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
-  [ -x "$build/examples/benchmark_seasd" ] && timeout 100 "$build/examples/benchmark_seasd" --steps 20 --max-seconds 30 \
+  [ -x "$build/examples/benchmark_seasd" ] && timeout 120 "$build/examples/benchmark_seasd" --steps 10 --max-seconds 40 \
     --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
-  for b in benchmark_dpstokes:90 benchmark_pse:90 benchmark_lubrication:50 benchmark_pair_forces:15; do
+  for args in "--geometry slit:60" "--geometry bottom_wall --kernel forces_torques --min-n 400000:60"; do
+    timeout "${args##*:}" "$build/examples/benchmark_dpstokes" ${args%:*} 2>/dev/null | tee -a "$out/benchmarks.json"
+  done
+  for b in benchmark_pse:90 benchmark_lubrication:40 benchmark_bd:20 benchmark_pair_forces:10; do
     [ -x "$build/examples/${b%%:*}" ] && timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/benchmarks.json"
   done
-  [ -x "$build/examples/benchmark_seasd" ] && timeout 30 "$build/examples/benchmark_seasd" --min-n 1000 --max-n 10000 \
-    --steps 10 --model full --inner ic0 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
 fi
 pse=$build/examples/benchmark_pse
 if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
   # Ordered as the benchmarks: the PSE table at φ = 0.01 and 0.4 (#3), the microrollers at 2^20 (#4),
   # then the PSE tolerance and splitting sweeps and a SEASD shear run.
-  for phi in 0.01 0.4; do timeout 100 "$pse" --phi "$phi" 2>/dev/null | tee -a "$out/sweeps.json"; done
+  for phi in 0.4 0.01; do timeout 100 "$pse" --phi "$phi" 2>/dev/null | tee -a "$out/sweeps.json"; done
+  timeout 100 "$build/examples/benchmark_dpstokes" --geometry bottom_wall 2>/dev/null | tee -a "$out/sweeps.json"
   # The microroller example at 2^20 particles, a few steps (issue #4: "at up to 10^6 particles").
   (mkdir -p /tmp/rollers && cd /tmp/rollers && timeout 150 "$build/examples/microrollers" --particles 1048576 \
      --steps 20 --output-every 10 --log-level warning 2>&1 | tail -3; cat microrollers_velocity.dat) | tee "$out/microrollers.txt"

@@ -16,6 +16,7 @@
 // each the mean over --reps calls after two warm-up calls, synchronised on the System stream.
 // Heights: uniform in [1.2, 4] R_h above the wall (the roller layers sit at ~1.5 and ~3 R_h).
 //   benchmark_dpstokes [--min-n 8000] [--max-n 1000000] [--lanczos-tolerance 1e-3] [--reps 5]
+//                      [--geometry both|bottom_wall|slit] [--kernel both|forces|forces_torques]
 #include <stokesian.h>
 
 #include <cmath>
@@ -43,13 +44,17 @@ std::vector<Real3> gaussianVectors(long n, unsigned seed) {
 
 int main(int argc, char** argv) {
   System system(argc, argv);
-  system.requireOnlyOptions({"--min-n", "--max-n", "--lanczos-tolerance", "--reps"});
+  system.requireOnlyOptions({"--min-n", "--max-n", "--lanczos-tolerance", "--reps", "--geometry", "--kernel"});
+  const std::string geometries = system.option("--geometry", "both", {"both", "bottom_wall", "slit"});
+  const std::string kernels = system.option("--kernel", "both", {"both", "forces", "forces_torques"});
   const long minN = system.option("--min-n", 8000L), maxN = system.option("--max-n", 1000000L);
   const double lanczosTolerance = system.option("--lanczos-tolerance", 1e-3);
   const int reps = system.option("--reps", 5);
   for (const std::string geometry : {"bottom_wall", "slit"}) {
+    if (geometries != "both" && geometries != geometry) continue;
     for (const bool torques : {false, true}) {
-      const char* kernel = torques ? "forces_torques" : "forces";
+      const std::string kernel = torques ? "forces_torques" : "forces";
+      if (kernels != "both" && kernels != kernel) continue;
       for (const int replicas : {2, 3, 5, 7, 10, 15, 22}) {
         const long n = long(cellParticles) * replicas * replicas;
         if (n < minN || n > maxN) continue;
@@ -103,14 +108,14 @@ int main(int argc, char** argv) {
                       "\"lanczos_tolerance\":%.1e,\"reps\":%d,\"time_mf_s\":%.6e,\"time_sample_s\":%.6e,"
                       "\"time_step_s\":%.6e,\"lanczos_iterations\":%.2f,\"grid\":[%d,%d,%d],\"support\":%d,"
                       "\"beta_over_m\":%.4f,\"memory_bytes\":%.4e,\"backend\":\"%s\",\"real\":\"%s\",\"gpu\":\"%s\"}\n",
-                      geometry.c_str(), kernel, n, double(L), c.height, lanczosTolerance, reps, mf, sample, step,
+                      geometry.c_str(), kernel.c_str(), n, double(L), c.height, lanczosTolerance, reps, mf, sample, step,
                       iterations / reps, c.grid.x, c.grid.y, c.grid.z, c.support, c.betaX / c.support,
                       double(memory::bytesInUse()), backendName, sizeof(real) == 4 ? "float" : "double",
                       system.deviceName().c_str());
           std::fflush(stdout);
         } catch (const std::exception& e) {
           std::printf("{\"what\":\"dpstokes\",\"geometry\":\"%s\",\"kernel\":\"%s\",\"N\":%ld,\"error\":\"%s\"}\n",
-                      geometry.c_str(), kernel, n, e.what());
+                      geometry.c_str(), kernel.c_str(), n, e.what());
           std::fflush(stdout);
           break;
         }
