@@ -24,7 +24,8 @@ void fillZero(void* device, std::size_t bytes, const Stream& stream);
 // processes included); on the CPU the bytes of the library's live allocations.
 std::size_t bytesInUse();
 // Memory free for new allocations now: on CUDA the device's free memory (cudaMemGetInfo), on the
-// CPU the free physical memory (sysconf _SC_AVPHYS_PAGES). For choosing sizes that must fit.
+// CPU the available physical memory (Linux MemAvailable, else sysconf _SC_AVPHYS_PAGES). For
+// choosing sizes that must fit.
 std::size_t bytesAvailable();
 }  // namespace memory
 

@@ -2,6 +2,8 @@
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <string>
 #include <utility>
 
 #include <unistd.h>  // sysconf (the CPU backend's bytesAvailable)
@@ -106,6 +108,15 @@ void release(void* pointer) noexcept {
 }
 std::size_t bytesInUse() { return liveBytes.load(); }
 std::size_t bytesAvailable() {
+  // Linux's MemAvailable (free memory plus what the page cache would give back); MemFree alone
+  // (sysconf _SC_AVPHYS_PAGES, the fallback elsewhere) can be small on a machine with a full cache.
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  std::size_t kilobytes = 0;
+  while (meminfo >> key >> kilobytes) {
+    if (key == "MemAvailable:") return kilobytes * 1024;
+    meminfo.ignore(64, '\n');
+  }
   const long pages = sysconf(_SC_AVPHYS_PAGES), pageSize = sysconf(_SC_PAGESIZE);
   return pages > 0 && pageSize > 0 ? std::size_t(pages) * std::size_t(pageSize) : 0;
 }
