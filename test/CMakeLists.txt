@@ -19,7 +19,15 @@ foreach(source IN LISTS STOKESIAN_TEST_SOURCES)
   if(name STREQUAL "test_backend")
     set(serial RUN_SERIAL TRUE)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE ${serial})
+  # The statistical tests of these files take 1-6 minutes each on a GPU (thousands of small,
+  # latency-bound solves; H100: StokesianDynamics.EquilibriumIsStationary… 334 s): a high COST makes
+  # ctest --parallel start them first, so they no longer extend the run after the rest is done
+  # (the first H100 run started them at 90% of the list: 404 s wall for 2196 s of tests on 12).
+  set(cost 1)
+  if(name MATCHES "^test_(stokesian_dynamics|lanczos|open_rpy_mobility|pse|pse_brownian_dynamics|stochastic_trapezoidal|far_field_brownian_force)$")
+    set(cost 1000)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 COST ${cost} ENVIRONMENT OMP_WAIT_POLICY=PASSIVE ${serial})
 endforeach()
 
 # The seasd_shear example resumed from its checkpoint reproduces the uninterrupted run byte for
