@@ -68,6 +68,12 @@ TEST(InitialConfigurations, RandomHardSpheresRejectsImpossiblePackings) {
     randomHardSpheres(Box::periodic(s.boxLength), s.radii, 1, 0, 1.05);  // φ of the cores 0.69
   });
   EXPECT_NE(m.find("above 0.62"), std::string::npos) << m;
+  EXPECT_NE(stokesian::testing::messageOf([] { tiledBidisperseHardSpheres(0, 0.3, 2, 0.5, 1); })
+                .find("number of spheres 0 (must be positive)"),
+            std::string::npos);
+  EXPECT_NE(stokesian::testing::messageOf([] { tiledBidisperseHardSpheres(100, 0.3, 2, 0.5, 1, 0, 1, 0); })
+                .find("cell size 0 (must be positive)"),
+            std::string::npos);
 }
 
 // The tiled suspension: k³ copies of one cell, the composition of bidisperseSuspension, no overlaps

@@ -420,6 +420,8 @@ TEST(SpectralEwaldFTS, BadInputIsRejectedNamingTheValue) {
   EXPECT_NE(with([](auto& p) { p.support = 8; }).find("got 8"), std::string::npos);
   EXPECT_NE(with([](auto& p) { p.xi = -1; }).find("got -1"), std::string::npos);
   EXPECT_NE(with([](auto& p) { p.shape = -2; }).find("shape m must be > 0"), std::string::npos);
+  EXPECT_NE(with([](auto& p) { p.maxMatrixBytes = -1; }).find("maxMatrixBytes must be >= 0 (0: automatic), got -1"),
+            std::string::npos);
   EXPECT_NE(with([](auto& p) { p.grid = 16, p.support = 21; }).find("support P = 21 exceeds the grid M = 16"),
             std::string::npos);
 

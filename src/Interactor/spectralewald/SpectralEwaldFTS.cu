@@ -958,9 +958,7 @@ void SpectralEwaldFTS::realSpace(const Real3* F, const Real3* T, const real* S, 
   parallelFor(n * rowSlices_ * Slices::groups,
               Slices{rowStart_.data(), column_.data(), blocks_.data(), F, T, S, rowSlices_, slicePartials_.data()}, stream);
   parallelFor(n, SpMVCombine{slicePartials_.data(), rowSlices_, add, U, W, E}, stream);
-  if (P)
-    parallelFor(particles_->size(),
-                SpMVPressure{rowStart_.data(), column_.data(), pressureBlocks_.data(), F, S, sp, add, U, E, P}, stream);
+  if (P) parallelFor(n, SpMVPressure{rowStart_.data(), column_.data(), pressureBlocks_.data(), F, S, sp, add, U, E, P}, stream);
 }
 
 namespace {
