@@ -745,7 +745,11 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
     const double perRow = std::min(double(n), 1 + density * (4 * pi / 3) * rc * rc * rc);
     return double(n) * perRow * bytesPerBlock;
   };
-  const double budget = p.maxMatrixBytes > 0 ? p.maxMatrixBytes : 0.4 * double(memory::bytesAvailable());
+  // The matrix this object already holds (a new choice after N or the box changed) is reused, so
+  // its bytes count as available.
+  const double held = double(blocks_.size() + pressureBlocks_.size()) * sizeof(real) +
+                      double(column_.size() + blockRow_.size()) * sizeof(int);
+  const double budget = p.maxMatrixBytes > 0 ? p.maxMatrixBytes : 0.4 * (double(memory::bytesAvailable()) + held);
   // Largest r_c the image loop accepts (K_d ≤ maxImageRange along every axis).
   const double rcImageLimit = (maxImageRange + 0.5 - 1e-6) * std::min({spacing[0], spacing[1], spacing[2]});
   if (p.xi > 0 && p.rCut > 0) {

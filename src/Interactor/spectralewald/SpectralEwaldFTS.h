@@ -105,7 +105,8 @@
 // Memory: the real-space matrix holds ~N (1 + n (4π/3) r_c³) blocks of 121 reals (484 bytes in
 // float), which at φ = 0.1, ε = 1e-3 and the r_c ≈ 20 a₁ of the cost model is ~8 GB for N = 3·10⁴.
 // The automatic r_c is therefore the cheapest candidate whose estimated matrix fits
-// Parameters::maxMatrixBytes (default 40% of the memory free at the choice); where not even r_min
+// Parameters::maxMatrixBytes (default 40% of the memory free at the choice, plus the matrix this
+// object already holds, which a new choice reuses); where not even r_min
 // fits, and for explicit ξ or r_c beyond it, setConfiguration throws InvalidArgument naming the
 // bytes needed and the budget.
 // The choice is logged (info) and returned by chosen().
