@@ -3,6 +3,7 @@
 #include "Interactor/dpstokes/DoublyPeriodicStokesSolver.h"
 
 #include <cmath>
+#include <vector>
 
 #include "utils/Error.h"
 #include "utils/Launch.h"
@@ -69,31 +70,56 @@ SK_INLINE void factor(Series<double> up, Series<double> inv, int N, double k2) {
     up[n] = upperCoef(n, N, k2) * inv[n];
   }
 }
-// In-place tridiagonal solve of both parity systems (rows n couple n − 2, n, n + 2).
-template <class V>
-SK_INLINE void triSolve(Series<V> x, Series<double> up, Series<double> inv, int N, double k2) {
-  for (int n = 0; n < N; ++n) x[n] = inv[n] * (n >= 2 ? x[n] - lowerCoef(n, k2) * x[n - 2] : x[n]);
-  for (int n = N - 3; n >= 0; --n) x[n] = x[n] - up[n] * x[n + 2];
+
+// Truncated series of y_s (Y1) and y (Y0) from (c, d0, d1) (c_m = 0 for m ≥ N):
+//   Y1_0 = d1, Y1_n = (σ_{n−1} c_{n−1} − c_{n+1}) / 2n (1 ≤ n ≤ N);
+//   Y0_0 = d0, Y0_n = (σ_{n−1} Y1_{n−1} − Y1_{n+1}) / 2n (1 ≤ n < N).
+// Host side only: it defines the boundary weights below; the device streams the same recurrences
+// (writeSolution).
+struct Integrated {
+  const double* c;
+  double d0, d1;
+  int N;
+  double cc(int n) const { return n < 0 || n >= N ? 0.0 : c[n]; }
+  double y1(int n) const { return n == 0 ? d1 : ((n == 1 ? 2.0 : 1.0) * cc(n - 1) - cc(n + 1)) / (2 * n); }
+  double y0(int n) const { return n == 0 ? d0 : ((n == 1 ? 2.0 : 1.0) * y1(n - 1) - y1(n + 1)) / (2 * n); }
+};
+
+// The end values of the truncated series are linear in (c, d0, d1) with k-independent weights:
+//   y(±1) = d0 ± d1 + Σ_n v±_n c_n,   y_s(±1) = d1 + Σ_n s±_n c_n
+// (d0 enters Y0_0 only, d1 enters Y1_0 and through it Y0_1). weights[4n + q], q = 0 .. 3 for
+// v+, v−, s+, s−, computed once per solver from unit vectors c = e_n (boundaryWeights). With them
+// each BVP's boundary data cost one pass over c, folded into the back substitution.
+enum { wTopValue, wBottomValue, wTopSlope, wBottomSlope };
+std::vector<double> boundaryWeights(int N) {
+  std::vector<double> weights(4 * std::size_t(N)), unit(N, 0.0);
+  for (int m = 0; m < N; ++m) {
+    unit[m] = 1;
+    const Integrated y{unit.data(), 0, 0, N};
+    for (int n = 0; n < N; ++n) {
+      const double sign = n % 2 ? -1.0 : 1.0;
+      weights[4 * m + wTopValue] += y.y0(n);
+      weights[4 * m + wBottomValue] += sign * y.y0(n);
+      weights[4 * m + wTopSlope] += y.y1(n);
+      weights[4 * m + wBottomSlope] += sign * y.y1(n);
+    }
+    unit[m] = 0;
+  }
+  return weights;
 }
 
-// Truncated series of y_s (Y1) and y (Y0) from (c, d0, d1); parity: 0 all of c, 1 even only, 2 odd.
+// Σ_n weight_n c_n of the four end functionals, split by the parity of n (the homogeneous
+// responses are the even and the odd half of one vector).
 template <class V>
-struct Integrated {
-  Series<V> c;
-  V d0, d1;
-  int N, parity;
-  SK_HD V cc(int n) const {
-    if (n < 0 || n >= N) return V{};
-    if ((parity == 1 && n % 2) || (parity == 2 && !(n % 2))) return V{};
-    return c[n];
-  }
-  SK_HD V y1(int n) const {  // 0 ≤ n ≤ N
-    if (n == 0) return d1;
-    return (1.0 / (2 * n)) * ((n == 1 ? 2.0 : 1.0) * cc(n - 1) - cc(n + 1));
-  }
-  SK_HD V y0(int n) const {  // 0 ≤ n < N
-    if (n == 0) return d0;
-    return (1.0 / (2 * n)) * ((n == 1 ? 2.0 : 1.0) * y1(n - 1) - y1(n + 1));
+struct BoundarySums {
+  V topValue{}, bottomValue{}, topSlope{}, bottomSlope{};
+};
+template <class V>
+struct ParitySums {
+  BoundarySums<V> parity[2];
+  SK_HD BoundarySums<V> total() const {
+    return {parity[0].topValue + parity[1].topValue, parity[0].bottomValue + parity[1].bottomValue,
+            parity[0].topSlope + parity[1].topSlope, parity[0].bottomSlope + parity[1].bottomSlope};
   }
 };
 
@@ -103,35 +129,100 @@ struct Robin {
   double a, b;
 };
 template <class V>
-SK_INLINE CD robinValue(const Integrated<V>& s, Robin r, double dz) {
-  CD y{0, 0}, ys{0, 0};
-  for (int n = 0; n < s.N; ++n) {
-    const double sign = (r.top || n % 2 == 0) ? 1.0 : -1.0;
-    y = y + sign * asCD(s.y0(n));
-    ys = ys + sign * asCD(s.y1(n));
-  }
+SK_INLINE CD robinValue(Robin r, CD d0, CD d1, const BoundarySums<V>& s, double dz) {
+  const CD y = r.top ? d0 + d1 + asCD(s.topValue) : d0 - d1 + asCD(s.bottomValue);
+  const CD ys = d1 + asCD(r.top ? s.topSlope : s.bottomSlope);
   return r.a * y + (r.b * dz) * ys;
 }
 
-// Solves the BVP whose right-hand side (already (H/2)²-scaled) is in x, in place → c; then writes
-// the truncated y to out and, if slope.p, ∂z y = (2/H) y_s to slope. h holds the homogeneous
-// responses (even entries: d0 = 1, odd: d1 = 1).
-SK_INLINE void solveBVP(Series<CD> x, Series<double> up, Series<double> inv, Series<double> h, int N, double k2,
-                        double dz, Robin r0, CD g0, Robin r1, CD g1, Series<C> out, Series<CD> slope) {
-  triSolve(x, up, inv, N, k2);
-  const Integrated<CD> p{x, CD{0, 0}, CD{0, 0}, N, 0};
-  const Integrated<double> e0{h, 1.0, 0.0, N, 1}, e1{h, 0.0, 1.0, N, 2};
-  const CD rhs0 = g0 - robinValue(p, r0, dz), rhs1 = g1 - robinValue(p, r1, dz);
-  const CD a00 = robinValue(e0, r0, dz), a01 = robinValue(e1, r0, dz);
-  const CD a10 = robinValue(e0, r1, dz), a11 = robinValue(e1, r1, dz);
+// In-place tridiagonal solve of both parity systems (rows n couple n − 2, n, n + 2), the
+// right-hand side given as rhs(n) (read just before x[n] is written: it may read x[n] itself).
+// The previous unknowns are carried in registers, so each entry is read and written once per sweep;
+// the back substitution accumulates the boundary sums of the finished solution.
+template <class V, class Rhs>
+SK_INLINE ParitySums<V> triSolve(Series<V> x, Series<double> up, Series<double> inv, int N, double k2,
+                                 const double* weights, Rhs rhs) {
+  V previous2{}, previous1{};  // x'[n − 2], x'[n − 1] of the forward sweep
+  for (int n = 0; n < N; ++n) {
+    V v = rhs(n);
+    if (n >= 2) v = v - lowerCoef(n, k2) * previous2;
+    v = inv[n] * v;
+    x[n] = v;
+    previous2 = previous1;
+    previous1 = v;
+  }
+  ParitySums<V> sums;
+  V next2{}, next1{};  // x[n + 2], x[n + 1]
+  for (int n = N - 1; n >= 0; --n) {
+    V v = x[n];
+    if (n + 2 < N) {
+      v = v - up[n] * next2;
+      x[n] = v;
+    }
+    BoundarySums<V>& s = sums.parity[n % 2];
+    const double* w = weights + 4 * n;
+    s.topValue = s.topValue + w[wTopValue] * v;
+    s.bottomValue = s.bottomValue + w[wBottomValue] * v;
+    s.topSlope = s.topSlope + w[wTopSlope] * v;
+    s.bottomSlope = s.bottomSlope + w[wBottomSlope] * v;
+    next2 = next1;
+    next1 = v;
+  }
+  return sums;
+}
+
+// The factored BVP operator of one mode: (∂s² − κ²), its elimination factors and the homogeneous
+// responses h (even entries: d0 = 1, odd: d1 = 1) with their boundary sums.
+struct ModeOperator {
+  Series<double> up, inv, h;
+  int N;
+  double k2, dz;
+  const double* weights;
+  ParitySums<double> homogeneous;
+};
+SK_INLINE ModeOperator modeOperator(Series<double> up, Series<double> inv, Series<double> h, int N, double k2,
+                                    double dz, const double* weights) {
+  factor(up, inv, N, k2);
+  const ParitySums<double> sums =
+      triSolve(h, up, inv, N, k2, weights, [k2](int n) { return n < 2 ? k2 : 0.0; });
+  return {up, inv, h, N, k2, dz, weights, sums};
+}
+
+// From the particular solution c (in x) and the constants d0, d1: writes the truncated y to out and,
+// if slope.p, ∂z y = (2/H) y_s to slope, streaming the recurrences of Integrated over c + h d.
+SK_INLINE void writeSolution(Series<CD> x, const ModeOperator& op, CD d0, CD d1, Series<C> out, Series<CD> slope) {
+  const int N = op.N;
+  const auto c = [&](int m) { return m < N ? x[m] + op.h[m] * (m % 2 ? d1 : d0) : CD{0, 0}; };
+  CD cn = c(0), cn1 = c(1);  // c_n, c_{n+1}
+  CD y1Previous{0, 0}, y1n = d1;  // Y1_{n−1}, Y1_n
+  for (int n = 0; n < N; ++n) {
+    const CD cn2 = c(n + 2);
+    const CD y1Next = (1.0 / (2 * (n + 1))) * ((n == 0 ? 2.0 : 1.0) * cn - cn2);
+    const CD y0 = n == 0 ? d0 : (1.0 / (2 * n)) * ((n == 1 ? 2.0 : 1.0) * y1Previous - y1Next);
+    out[n] = toReal(y0);
+    if (slope.p) slope[n] = op.dz * y1n;
+    y1Previous = y1n;
+    y1n = y1Next;
+    cn = cn1;
+    cn1 = cn2;
+  }
+}
+
+// Solves (∂s² − κ²) y = r, r_n = rhs(n) (already (H/2)²-scaled), with r0: value g0 and r1: value g1,
+// using x as scratch; writes y to out and, if slope.p, ∂z y to slope.
+template <class Rhs>
+SK_INLINE void solveBVP(const ModeOperator& op, Series<CD> x, Rhs rhs, Robin r0, CD g0, Robin r1, CD g1,
+                        Series<C> out, Series<CD> slope) {
+  const BoundarySums<CD> p = triSolve(x, op.up, op.inv, op.N, op.k2, op.weights, rhs).total();
+  const BoundarySums<double>& e0 = op.homogeneous.parity[0];
+  const BoundarySums<double>& e1 = op.homogeneous.parity[1];
+  const CD zero{0, 0}, one{1, 0};
+  const CD rhs0 = g0 - robinValue(r0, zero, zero, p, op.dz), rhs1 = g1 - robinValue(r1, zero, zero, p, op.dz);
+  const CD a00 = robinValue(r0, one, zero, e0, op.dz), a01 = robinValue(r0, zero, one, e1, op.dz);
+  const CD a10 = robinValue(r1, one, zero, e0, op.dz), a11 = robinValue(r1, zero, one, e1, op.dz);
   const CD det = a00 * a11 - a01 * a10;
   const CD d0 = (rhs0 * a11 - a01 * rhs1) / det, d1 = (a00 * rhs1 - a10 * rhs0) / det;
-  for (int n = 0; n < N; ++n) x[n] = x[n] + h[n] * (n % 2 ? d1 : d0);
-  const Integrated<CD> y{x, d0, d1, N, 0};
-  for (int n = 0; n < N; ++n) out[n] = toReal(y.y0(n));
-  if (slope.p)
-    for (int n = 0; n < N; ++n)
-      slope[n] = dz * y.y1(n);
+  writeSolution(x, op, d0, d1, out, slope);
 }
 
 // Gaussian elimination with partial pivoting, 8×8 complex double, in place (A x = b → b).
@@ -223,7 +314,8 @@ struct SolveModes {
   double* upper;
   double* inverse;
   double* responses;
-  C* correction;  // 8 × modes
+  const double* weights;  // boundaryWeights(nz)
+  C* correction;          // 8 × modes
 
   SK_HD void operator()(int b) const {
     const int N = g.nz, M = g.modes;
@@ -243,12 +335,9 @@ struct SolveModes {
     g.wave(b, kx, ky);
     const double k = sqrt(kx * kx + ky * ky), eta = g.eta, norm = g.norm;
     const double dz = 2 / g.H, quarterH2 = g.H * g.H / 4, kappa2 = k * k * quarterH2;
-    factor(up, inv, N, kappa2);
-    for (int n = 0; n < N; ++n) h[n] = n < 2 ? kappa2 : 0.0;  // responses to d0 = 1 (even), d1 = 1 (odd)
-    triSolve(h, up, inv, N, kappa2);
-
+    const ModeOperator op = modeOperator(up, inv, h, N, kappa2, dz, weights);
     if (b == 0) {
-      zeroMode(fx, fy, fz, u, v, w, p, R, S, up, inv, h);
+      zeroMode(op, fx, fy, fz, u, v, w, p, R, S);
       return;
     }
     // Pressure (15) with the DtN conditions (17), extended by the jumps of f̂_z at the slab faces:
@@ -260,20 +349,20 @@ struct SolveModes {
     // and made double results 10-1000x worse at kH = 300, with no gain in float.)
     for (int n = 0; n < N; ++n) R[n] = toDouble(fz[n]);
     chebyshevDerivative(R.p, M, N, R.p, M, dz);
-    for (int n = 0; n < N; ++n)
-      R[n] = (norm * quarterH2) * (R[n] + timesI(kx, toDouble(fx[n])) + timesI(ky, toDouble(fy[n])));
     const Robin bottom{false, -k, 1}, top{true, k, 1};
-    solveBVP(R, up, inv, h, N, kappa2, dz, bottom, fz0, top, fzH, p, S);
+    solveBVP(op, R, [&](int n) {
+      return (norm * quarterH2) * (R[n] + timesI(kx, toDouble(fx[n])) + timesI(ky, toDouble(fy[n])));
+    }, bottom, fz0, top, fzH, p, S);
     const CD p0 = toDouble(chebyshevBottom(p.p, M, N)), pH = toDouble(chebyshevTop(p.p, M, N));
     // Velocities (18) with (22), (24): (∂z ∓ k) û = ±(i k_x / 2kη) p̂, (∂z ∓ k) ŵ = p̂ / 2η.
     const double s = 1 / (2 * k * eta);
     const CD ix{0, kx * s}, iy{0, ky * s};
-    for (int n = 0; n < N; ++n) R[n] = (quarterH2 / eta) * (timesI(kx, toDouble(p[n])) - norm * toDouble(fx[n]));
-    solveBVP(R, up, inv, h, N, kappa2, dz, bottom, ix * p0, top, -1.0 * (ix * pH), u, none);
-    for (int n = 0; n < N; ++n) R[n] = (quarterH2 / eta) * (timesI(ky, toDouble(p[n])) - norm * toDouble(fy[n]));
-    solveBVP(R, up, inv, h, N, kappa2, dz, bottom, iy * p0, top, -1.0 * (iy * pH), v, none);
-    for (int n = 0; n < N; ++n) R[n] = (quarterH2 / eta) * (S[n] - norm * toDouble(fz[n]));
-    solveBVP(R, up, inv, h, N, kappa2, dz, bottom, (0.5 / eta) * p0, top, (0.5 / eta) * pH, w, none);
+    solveBVP(op, R, [&](int n) { return (quarterH2 / eta) * (timesI(kx, toDouble(p[n])) - norm * toDouble(fx[n])); },
+             bottom, ix * p0, top, -1.0 * (ix * pH), u, none);
+    solveBVP(op, R, [&](int n) { return (quarterH2 / eta) * (timesI(ky, toDouble(p[n])) - norm * toDouble(fy[n])); },
+             bottom, iy * p0, top, -1.0 * (iy * pH), v, none);
+    solveBVP(op, R, [&](int n) { return (quarterH2 / eta) * (S[n] - norm * toDouble(fz[n])); }, bottom,
+             (0.5 / eta) * p0, top, (0.5 / eta) * pH, w, none);
     walls(b, kx, ky, k, u, v, w);
   }
 
@@ -328,11 +417,10 @@ struct SolveModes {
   }
 
   // k = 0 for the total solution, (45)–(52), (A11)–(A12).
-  SK_HD void zeroMode(Series<C> fx, Series<C> fy, Series<C> fz, Series<C> u, Series<C> v, Series<C> w,
-                      Series<C> p, Series<CD> R, Series<CD> S, Series<double> up, Series<double> inv,
-                      Series<double> h) const {
+  SK_HD void zeroMode(const ModeOperator& op, Series<C> fx, Series<C> fy, Series<C> fz, Series<C> u, Series<C> v,
+                      Series<C> w, Series<C> p, Series<CD> R, Series<CD> S) const {
     const int N = g.nz, M = g.modes;
-    const double halfH = g.H / 2, dz = 2 / g.H, quarterH2 = g.H * g.H / 4, norm = g.norm;
+    const double halfH = g.H / 2, quarterH2 = g.H * g.H / 4, norm = g.norm;
     for (int n = 0; n < N; ++n) {
       w[n] = C{};  // (47)
       R[n] = norm * toDouble(fz[n]);
@@ -361,8 +449,9 @@ struct SolveModes {
         g0 = (-0.5 / g.eta) * (g.H * F1 - F2);
         g1 = (0.5 / g.eta) * F1;
       }
-      for (int n = 0; n < N; ++n) R[n] = (-quarterH2 * norm / g.eta) * toDouble(f[c][n]);  // (51)
-      solveBVP(R, up, inv, h, N, 0.0, dz, r0, g0, r1, g1, out[c], Series<CD>{nullptr, M});
+      const Series<C> fc = f[c];
+      solveBVP(op, R, [&](int n) { return (-quarterH2 * norm / g.eta) * toDouble(fc[n]); },  // (51)
+               r0, g0, r1, g1, out[c], Series<CD>{nullptr, M});
     }
   }
 };
@@ -448,6 +537,7 @@ DoublyPeriodicStokesSolver::DoublyPeriodicStokesSolver(const Parameters& paramet
   upper_.resize(block);
   inverseDiagonal_.resize(block);
   responses_.resize(block);
+  boundaryWeights_.copyFromHost(boundaryWeights(nz));
 }
 DoublyPeriodicStokesSolver::~DoublyPeriodicStokesSolver() = default;
 DoublyPeriodicStokesSolver::DoublyPeriodicStokesSolver(DoublyPeriodicStokesSolver&&) noexcept = default;
@@ -464,7 +554,7 @@ void DoublyPeriodicStokesSolver::solve(const real* force, real* velocity, real* 
                        P.topWallVelocity, 1.0 / (double(P.nx) * P.ny)};
   parallelFor(modes_,
               SolveModes{g, force_.data(), solution_.data(), rhs_.data(), slope_.data(), upper_.data(),
-                         inverseDiagonal_.data(), responses_.data(), correction_.data()},
+                         inverseDiagonal_.data(), responses_.data(), boundaryWeights_.data(), correction_.data()},
               *stream_);
   const bool withPressure = pressure != nullptr;
   chebyshev_->inverse(solution_.data(), solution_.data(), withPressure ? 4 : 3);

@@ -36,9 +36,16 @@
 //     d1 = 1 (computed once per k, shared by the four BVPs), a particular solve per BVP, and a 2×2
 //     system for the Robin conditions. Rows n ≥ 1 are diagonally dominant (|A_nn| = 1 + Σ_off
 //     |A_nm|), so elimination without pivoting is stable for every k. The per-mode work is in
-//     double also in float builds (O(nz) per mode, small next to the FFTs): the formulation solves
-//     for y'' ≈ R + κ²y with y ~ R/κ², which amplifies rounding by ~(kH)²/16. The series of y and y' are truncated to nz coefficients; boundary conditions are
-//     imposed on the truncated series, so that the stored solution satisfies them exactly.
+//     double also in float builds: the formulation solves for y'' ≈ R + κ²y with y ~ R/κ², which
+//     amplifies rounding by ~(kH)²/16. The series of y and y' are truncated to nz coefficients;
+//     boundary conditions are imposed on the truncated series, so that the stored solution
+//     satisfies them exactly. The end values of the truncated series are linear in (c, d0, d1)
+//     with k-independent weights (computed once per solver), so each BVP's boundary data are one
+//     pass over c folded into the back substitution, the right-hand sides are formed inside the
+//     forward sweep, and y is written by streaming the integration recurrences: each per-mode
+//     array is read and written a few times, not O(nz) times per boundary value (the pass is
+//     memory bound: 40 ms per solve for 5.6e6 modes at nz = 15 on an H200 before this, 57% of the
+//     solve).
 //     Where Maxian et al. write the boundary rows in their own scaling (UAMMD: (H/2)∂z ± k(H/2)²),
 //     this uses the plain a·y + b·∂z y = g form; the discrete solution is the same.
 //  3. Wall corrections for k ≠ 0 (k = 0 has none): bottom wall by the closed forms (40)–(44);
@@ -117,6 +124,7 @@ class DoublyPeriodicStokesSolver {
   DeviceBuffer<Complex<real>> correction_;           // 8 wall-correction constants per mode
   DeviceBuffer<Complex<double>> rhs_, slope_;        // per-mode BVP work (double, see the .cu)
   DeviceBuffer<double> upper_, inverseDiagonal_, responses_;  // tridiagonal factors, homogeneous responses
+  DeviceBuffer<double> boundaryWeights_;                      // end values of the integrated series (4 nz)
 };
 
 }  // namespace stokesian
