@@ -43,15 +43,21 @@ TEST(Chebyshev, NodesIncludeBothEndsTopFirst) {
   for (int j = 1; j < 9; ++j) EXPECT_LT(chebyshevNode(j, 9, 2.5), chebyshevNode(j - 1, 9, 2.5));
 }
 
+// Both algorithms (and the automatic choice, which takes each on one side of the threshold).
 TEST(Chebyshev, TransformMatchesDefinitionRoundTripsAndWorksInPlace) {
-  for (int nz : {2, 3, 8, 19, 26, 33}) {
+  for (ChebyshevAlgorithm algorithm : {ChebyshevAlgorithm::fft, ChebyshevAlgorithm::direct, ChebyshevAlgorithm::automatic})
+  for (int nz : {2, 3, 8, 19, 26, 33, 64, 70}) {
+    if (algorithm == ChebyshevAlgorithm::direct && nz > maxDirectChebyshevNodes) continue;
+    SCOPED_TRACE(algorithm == ChebyshevAlgorithm::fft ? "fft" : algorithm == ChebyshevAlgorithm::direct ? "direct" : "automatic");
     const int count = 7, blocks = 2;
     std::mt19937 gen(nz);
     std::uniform_real_distribution<double> u(-1, 1);
     std::vector<C> values(std::size_t(blocks) * nz * count);
     for (auto& v : values) v = {real(u(gen)), real(u(gen))};
     DeviceBuffer<C> in(values), out(values.size());
-    ChebyshevTransform t(nz, count);
+    ChebyshevTransform t(nz, count, Stream::null(), algorithm);
+    if (algorithm == ChebyshevAlgorithm::automatic)
+      EXPECT_EQ(t.algorithm(), nz <= maxDirectChebyshevNodes ? ChebyshevAlgorithm::direct : ChebyshevAlgorithm::fft);
     t.forward(in.data(), out.data(), blocks);
     const auto coefficients = out.toHost();
     double worst = 0;
@@ -147,6 +153,12 @@ TEST(Chebyshev, BadSizesNameTheValue) {
     FAIL() << "count = 0 accepted";
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("count"), std::string::npos) << e.what();
+  }
+  try {
+    ChebyshevTransform t(maxDirectChebyshevNodes + 1, 4, Stream::null(), ChebyshevAlgorithm::direct);
+    FAIL() << "direct with nz = " << maxDirectChebyshevNodes + 1 << " accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("got nz = 65"), std::string::npos) << e.what();
   }
 }
 

@@ -1,5 +1,9 @@
-// Batched Chebyshev transforms through an FFT of the even extension (see utils/Chebyshev.h).
+// Batched Chebyshev transforms, through an FFT of the even extension or as direct cosine sums
+// (see utils/Chebyshev.h).
 #include "utils/Chebyshev.h"
+
+#include <cmath>
+#include <vector>
 
 #include "utils/Error.h"
 #include "utils/Launch.h"
@@ -54,12 +58,61 @@ struct ScatterValues {
   }
 };
 
+// Direct: out_n = Σ_j A_nj in_j for one series per work item. All nz values are read before any
+// is written, so in may equal out. The sums run in double also in float builds: float sums of nz
+// terms doubled the rounding of the FFT route at nz = 40 (seen in the divergence of DP solutions,
+// whose z derivative weighs coefficient n by n²), and the pass is memory bound, so the double flops
+// cost nothing measurable.
+struct DirectTransform {
+  const C* in;
+  C* out;
+  const double* matrix;  // nz × nz, row n major
+  int count, nz;
+  SK_HD void operator()(int b) const {
+    C f[maxDirectChebyshevNodes];
+    for (int j = 0; j < nz; ++j) f[j] = in[j * count + b];
+    for (int n = 0; n < nz; ++n) {
+      const double* row = matrix + n * nz;
+      double re = 0, im = 0;
+      for (int j = 0; j < nz; ++j) {
+        re += row[j] * double(f[j].re);
+        im += row[j] * double(f[j].im);
+      }
+      out[n * count + b] = C{real(re), real(im)};
+    }
+  }
+};
+
+// The cosine sums of the header as matrices: forward a_n = Σ_j (2/M) ε_n ε_j cos(π n j/M) f_j and
+// inverse f_m = Σ_n cos(π n m/M) a_n, ε = 1/2 at the ends (index 0 and M), 1 inside.
+std::vector<double> cosineMatrix(int nz, bool forward) {
+  const int M = nz - 1;
+  std::vector<double> A(std::size_t(nz) * nz);
+  for (int n = 0; n < nz; ++n)
+    for (int j = 0; j < nz; ++j) {
+      const double c = std::cos(pi * double((n * j) % (2 * M)) / M);
+      const double end = ((n == 0 || n == M) ? 0.5 : 1.0) * ((j == 0 || j == M) ? 0.5 : 1.0);
+      A[std::size_t(n) * nz + j] = forward ? 2.0 / M * end * c : c;
+    }
+  return A;
+}
+
 }  // namespace
 
-ChebyshevTransform::ChebyshevTransform(int nz, int count, const Stream& stream)
+ChebyshevTransform::ChebyshevTransform(int nz, int count, const Stream& stream, ChebyshevAlgorithm algorithm)
     : nz_(nz), count_(count), stream_(&stream) {
   require(nz >= 2, "ChebyshevTransform: nz (Chebyshev nodes) must be at least 2, got ", nz);
   require(count >= 1, "ChebyshevTransform: count (series per block) must be at least 1, got ", count);
+  require(algorithm != ChebyshevAlgorithm::direct || nz <= maxDirectChebyshevNodes,
+          "ChebyshevTransform: the direct algorithm takes nz <= ", maxDirectChebyshevNodes, ", got nz = ", nz);
+  algorithm_ = algorithm == ChebyshevAlgorithm::automatic
+                   ? (nz <= maxDirectChebyshevNodes ? ChebyshevAlgorithm::direct : ChebyshevAlgorithm::fft)
+                   : algorithm;
+  if (algorithm_ == ChebyshevAlgorithm::direct) {
+    forwardMatrix_.copyFromHost(cosineMatrix(nz, true));
+    inverseMatrix_.copyFromHost(cosineMatrix(nz, false));
+    return;
+  }
   const int length = 2 * (nz - 1);
   plan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::C2C, {length}, count}, stream);
   extended_.resize(std::size_t(count) * length);
@@ -72,6 +125,10 @@ void ChebyshevTransform::forward(const Complex<real>* in, Complex<real>* out, in
   const int M = nz_ - 1;
   for (int q = 0; q < blocks; ++q) {
     const std::size_t offset = std::size_t(q) * nz_ * count_;
+    if (algorithm_ == ChebyshevAlgorithm::direct) {
+      parallelFor(count_, DirectTransform{in + offset, out + offset, forwardMatrix_.data(), count_, nz_}, *stream_);
+      continue;
+    }
     parallelFor(count_ * 2 * M, ExtendValues{in + offset, extended_.data(), count_, M}, *stream_);
     plan_->forward(extended_.data(), extended_.data());
     parallelFor(count_ * nz_, ScatterCoefficients{extended_.data(), out + offset, count_, M}, *stream_);
@@ -82,6 +139,10 @@ void ChebyshevTransform::inverse(const Complex<real>* in, Complex<real>* out, in
   const int M = nz_ - 1;
   for (int q = 0; q < blocks; ++q) {
     const std::size_t offset = std::size_t(q) * nz_ * count_;
+    if (algorithm_ == ChebyshevAlgorithm::direct) {
+      parallelFor(count_, DirectTransform{in + offset, out + offset, inverseMatrix_.data(), count_, nz_}, *stream_);
+      continue;
+    }
     parallelFor(count_ * 2 * M, ExtendCoefficients{in + offset, extended_.data(), count_, M}, *stream_);
     plan_->inverse(extended_.data(), extended_.data());
     parallelFor(count_ * nz_, ScatterValues{extended_.data(), out + offset, count_, M}, *stream_);

@@ -19,13 +19,21 @@
 // G_n = f_0 + (−1)^n f_M + 2 Σ_{0<j<M} f_j cos(π n j / M), and
 //     a_0 = G_0 / 2M,   a_n = G_n / M (0 < n < M),   a_M = G_M / 2M.
 // The inverse builds the even spectrum E_0 = a_0, E_M = a_M, E_n = E_{2M−n} = a_n / 2 and takes an
-// unnormalised inverse DFT: f_m = Σ_n E_n e^{iπnm/M}. Both run through the library FFT layer
-// (utils/FFT.h: a batched C2C FFT of length 2(nz − 1), `count` transforms, per block) plus a
-// gather and a scatter pass: O(nz log nz) work per series and 2(nz − 1) complex values of scratch
-// per series. This is the paper's footnote 41 choice (an FFT of 2nz − 2 points; Makhoul's
-// no-upsampling DCT is not in cuFFT), done along z alone so that the DP solver can work between the
-// xy FFT and the z transform (it adds the analytic wall corrections on the nodes). A direct
-// O(nz²) cosine sum would be simpler but costs nz² per series, ~10x more at nz ≈ 64.
+// unnormalised inverse DFT: f_m = Σ_n E_n e^{iπnm/M}, i.e. f_m = Σ_n a_n cos(π n m / M).
+// Two algorithms (ChebyshevAlgorithm), the same maps up to rounding:
+//  * fft: the library FFT layer (utils/FFT.h: a batched C2C FFT of length 2(nz − 1), `count`
+//    transforms, per block) plus a gather and a scatter pass: O(nz log nz) work per series and
+//    2(nz − 1) complex values of scratch per series. The paper's footnote 41 choice (an FFT of
+//    2nz − 2 points; Makhoul's no-upsampling DCT is not in cuFFT).
+//  * direct: the cosine sums as an nz × nz matrix (double, also summed in double), one pass per block
+//    that reads each series once and writes it once: O(nz²) flops but no scratch and a third of the
+//    memory traffic. The DP solver's transforms are memory bound: on an H200 with nz = 15 and 5.6e6
+//    series, the FFT route took 3.3 ms per block (gather 0.8, FFT 0.7, scatter 1.7), about a
+//    quarter of a whole DP solve.
+//  automatic takes direct for nz ≤ maxDirectChebyshevNodes (64, where the flops are still cheaper
+//  than the FFT route's three passes over 2nz values) and fft above.
+// Either is done along z alone so that the DP solver can work between the xy FFT and the z
+// transform (it adds the analytic wall corrections on the nodes).
 //
 // Series operations (SK_HD, one series at a time, strided; usable inside parallelFor bodies):
 // derivative and antiderivative of a coefficient vector, endpoint values and slopes, Clenshaw
@@ -125,9 +133,14 @@ SK_INLINE V chebyshevEvaluate(const V* a, int stride, int n, T s) {
 // Batched nodal ↔ coefficient transforms of complex series (layout above) on the backend.
 // forward: nodal values → coefficients; inverse: coefficients → nodal values. `in` may equal
 // `out`. Work is queued on the stream given at construction (which must outlive this object).
+enum class ChebyshevAlgorithm { automatic, fft, direct };
+constexpr int maxDirectChebyshevNodes = 64;  // the direct algorithm keeps one series in a local array
+
 class ChebyshevTransform {
  public:
-  ChebyshevTransform(int nz, int count, const Stream& stream = Stream::null());  // nz ≥ 2, count ≥ 1
+  // nz ≥ 2, count ≥ 1; direct requires nz ≤ maxDirectChebyshevNodes.
+  ChebyshevTransform(int nz, int count, const Stream& stream = Stream::null(),
+                     ChebyshevAlgorithm algorithm = ChebyshevAlgorithm::automatic);
   ChebyshevTransform(ChebyshevTransform&&) noexcept;
   ChebyshevTransform& operator=(ChebyshevTransform&&) noexcept;
   ~ChebyshevTransform();
@@ -137,12 +150,15 @@ class ChebyshevTransform {
 
   int nz() const { return nz_; }
   int count() const { return count_; }
+  ChebyshevAlgorithm algorithm() const { return algorithm_; }  // fft or direct (automatic resolved)
 
  private:
   int nz_ = 0, count_ = 0;
   const Stream* stream_ = nullptr;
-  std::unique_ptr<FFTPlan<real>> plan_;
-  DeviceBuffer<Complex<real>> extended_;  // count series of 2(nz − 1), series-major
+  ChebyshevAlgorithm algorithm_ = ChebyshevAlgorithm::fft;
+  std::unique_ptr<FFTPlan<real>> plan_;   // fft
+  DeviceBuffer<Complex<real>> extended_;  // fft: count series of 2(nz − 1), series-major
+  DeviceBuffer<double> forwardMatrix_, inverseMatrix_;  // direct: nz × nz, row n (output) major
 };
 
 }  // namespace stokesian
