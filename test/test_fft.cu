@@ -309,6 +309,46 @@ TYPED_TEST(FFT, RealArraysOffTheComplexAlignmentTransformAsAlignedOnes) {
             tolerance<T>);
 }
 
+// A batch run as several executions (maxBatchPerExecution: 4 runs 6 as two of 3, 2 as three of 2, 1 as
+// six of 1; the int-range split of large batches takes the same path) matches the naive DFT, and a
+// negative cap is rejected by name.
+TYPED_TEST(FFT, BatchesSplitIntoSeveralExecutionsMatchTheNaiveDFT) {
+  using T = TypeParam;
+  const Shape s{{6, 5, 3}, 6};
+  unsigned seed = 700;
+  for (int cap : {4, 2, 1}) {
+    SCOPED_TRACE("maxBatchPerExecution " + std::to_string(cap));
+    FFTDescription c2c{FFTKind::C2C, s.sizes, s.batch}, r2c{FFTKind::R2C, s.sizes, s.batch},
+        c2r{FFTKind::C2R, s.sizes, s.batch};
+    c2c.maxBatchPerExecution = r2c.maxBatchPerExecution = c2r.maxBatchPerExecution = cap;
+    {
+      FFTPlan<T> plan(c2c);
+      const auto input = randomComplex<T>(plan.realSpaceSize(), seed++);
+      DeviceBuffer<Complex<T>> in(input), out(plan.fourierSpaceSize());
+      plan.forward(in.data(), out.data());
+      EXPECT_LT(relativeError(exact(out.toHost()), naiveDFT(exact(input), s, -1)), tolerance<T>);
+      plan.inverse(in.data(), in.data());  // in place
+      EXPECT_LT(relativeError(exact(in.toHost()), naiveDFT(exact(input), s, +1)), tolerance<T>);
+    }
+    FFTPlan<T> forward(r2c), inverse(c2r);
+    const auto field = randomReal<T>(forward.realSpaceSize(), seed++);
+    DeviceBuffer<T> in(field), back(forward.realSpaceSize());
+    DeviceBuffer<Complex<T>> spectrum(forward.fourierSpaceSize());
+    forward.forward(in.data(), spectrum.data());
+    EXPECT_LT(relativeError(exact(spectrum.toHost()), fullToHalf(naiveDFT(exact(field), s, -1), s)), tolerance<T>);
+    inverse.inverse(spectrum.data(), back.data());
+    EXPECT_LT(relativeError(exact(back.toHost()), scaled(exact(field), forward.points())), tolerance<T>);
+  }
+  FFTDescription bad{FFTKind::C2C, s.sizes, s.batch};
+  bad.maxBatchPerExecution = -1;
+  try {
+    FFTPlan<T> plan(bad);
+    FAIL() << "maxBatchPerExecution = -1 accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("maxBatchPerExecution = -1"), std::string::npos) << e.what();
+  }
+}
+
 TYPED_TEST(FFT, RunsOnTheStreamItWasGivenAndSurvivesAMove) {
   using T = TypeParam;
   const Shape s{{6, 5, 7}, 2};

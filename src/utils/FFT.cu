@@ -1,6 +1,7 @@
 // FFT plans (see FFT.h): cuFFT on the CUDA backend, OpenMP-threaded FFTW on the CPU backend.
 #include "utils/FFT.h"
 
+#include <algorithm>
 #include <climits>
 #include <cstdint>
 #include <cstring>
@@ -59,11 +60,15 @@ struct FFTPlan<T>::Impl {
   FFTKind kind;
   std::vector<int> sizes;
   int batch;
+  // The backend plans transform `chunk` of the batch per execution (chunk divides batch); a call
+  // runs batch / chunk executions, each `chunk` transforms further on (see chooseChunk).
+  int chunk;
   std::size_t points;
+  std::size_t fourierPoints;
   std::size_t realSize;
   std::size_t fourierSize;
   Layout layout;
-  DeviceBuffer<Complex<T>> scratch;  // C2R only: a copy of the input, which C2R overwrites
+  DeviceBuffer<Complex<T>> scratch;  // C2R only: a copy of one execution's input, which C2R overwrites
   // CUDA, R2C/C2R: cuFFT rejects (CUFFT_INVALID_VALUE) a real array not aligned to its complex
   // type, e.g. component c of a grid of odd size n at base + c n; such arrays go through this
   // aligned copy (allocated on first need).
@@ -112,10 +117,18 @@ FFTPlan<T>::Impl::Impl(const FFTDescription& d) : kind(d.kind), sizes(d.sizes), 
   };
   points = 1;
   for (int s : sizes) requireIntRange(points *= static_cast<std::size_t>(s));
-  const std::size_t fourierPoints = points / sizes[0] * fourierX;
+  fourierPoints = points / sizes[0] * fourierX;
   realSize = points * batch;
   fourierSize = fourierPoints * batch;
-  requireIntRange(realSize);
+  // The largest divisor of the batch whose elements fit the int range (the backends' plan
+  // interfaces, above) and the caller's cap: larger batches run as several executions, e.g. the
+  // 6 × 810³ C2R of a Spectral Ewald grid for 10⁶ particles (3.9e9 values) as six.
+  require(d.maxBatchPerExecution >= 0, "FFTPlan: maxBatchPerExecution = ", d.maxBatchPerExecution,
+          " must not be negative");
+  const int cap = d.maxBatchPerExecution > 0 ? d.maxBatchPerExecution : batch;
+  chunk = 0;
+  for (int c = std::min(batch, cap); c >= 1 && chunk == 0; --c)
+    if (batch % c == 0 && points * c <= INT_MAX) chunk = c;
 
   layout.rank = rank;
   layout.realSpaceDistance = static_cast<int>(points);
@@ -124,7 +137,7 @@ FFTPlan<T>::Impl::Impl(const FFTDescription& d) : kind(d.kind), sizes(d.sizes), 
     layout.n[a] = layout.realSpaceEmbed[a] = layout.fourierSpaceEmbed[a] = sizes[rank - 1 - a];
   layout.fourierSpaceEmbed[rank - 1] = static_cast<int>(fourierX);
 
-  if (kind == FFTKind::C2R) scratch.resize(fourierSize);
+  if (kind == FFTKind::C2R) scratch.resize(fourierPoints * chunk);  // one execution's input
 }
 
 #if STOKESIAN_BACKEND_CUDA
@@ -199,7 +212,7 @@ void FFTPlan<T>::Impl::createBackendPlans(const Stream& s) {
     std::swap(inDistance, outDistance);
     type = isFloat ? CUFFT_C2R : CUFFT_Z2D;
   }
-  SK_CUFFT_CHECK(cufftPlanMany(&handle, l.rank, l.n, inEmbed, 1, inDistance, outEmbed, 1, outDistance, type, batch));
+  SK_CUFFT_CHECK(cufftPlanMany(&handle, l.rank, l.n, inEmbed, 1, inDistance, outEmbed, 1, outDistance, type, chunk));
   hasHandle = true;
   stream = static_cast<cudaStream_t>(s.native());
   SK_CUFFT_CHECK(cufftSetStream(handle, stream));
@@ -213,10 +226,13 @@ FFTPlan<T>::Impl::~Impl() {
 template <class T>
 void FFTPlan<T>::Impl::c2c(const Complex<T>* in, Complex<T>* out, int sign) {
   const int direction = sign < 0 ? CUFFT_FORWARD : CUFFT_INVERSE;
-  if constexpr (std::is_same_v<T, float>)
-    SK_CUFFT_CHECK(cufftExecC2C(handle, asCufft(in), asCufft(out), direction));
-  else
-    SK_CUFFT_CHECK(cufftExecZ2Z(handle, asCufft(in), asCufft(out), direction));
+  const std::size_t step = chunk * points;
+  for (int e = 0; e < batch / chunk; ++e) {
+    if constexpr (std::is_same_v<T, float>)
+      SK_CUFFT_CHECK(cufftExecC2C(handle, asCufft(in + e * step), asCufft(out + e * step), direction));
+    else
+      SK_CUFFT_CHECK(cufftExecZ2Z(handle, asCufft(in + e * step), asCufft(out + e * step), direction));
+  }
 }
 
 namespace {
@@ -231,24 +247,33 @@ void FFTPlan<T>::Impl::r2c(const T* in, Complex<T>* out) {
     SK_CUDA_CHECK(cudaMemcpyAsync(alignedReal.data(), in, alignedReal.bytes(), cudaMemcpyDeviceToDevice, stream));
     in = alignedReal.data();
   }
-  if constexpr (std::is_same_v<T, float>)
-    SK_CUFFT_CHECK(cufftExecR2C(handle, asCufft(in), asCufft(out)));
-  else
-    SK_CUFFT_CHECK(cufftExecD2Z(handle, asCufft(in), asCufft(out)));
+  for (int e = 0; e < batch / chunk; ++e) {
+    const T* from = in + e * chunk * points;
+    Complex<T>* to = out + e * chunk * fourierPoints;
+    if constexpr (std::is_same_v<T, float>)
+      SK_CUFFT_CHECK(cufftExecR2C(handle, asCufft(from), asCufft(to)));
+    else
+      SK_CUFFT_CHECK(cufftExecD2Z(handle, asCufft(from), asCufft(to)));
+  }
 }
 
 template <class T>
 void FFTPlan<T>::Impl::c2r(const Complex<T>* in, T* out) {
-  SK_CUDA_CHECK(cudaMemcpyAsync(scratch.data(), in, scratch.bytes(), cudaMemcpyDeviceToDevice, stream));
   T* target = out;
   if (!alignedToComplex(out)) {
     alignedReal.resize(realSize);
     target = alignedReal.data();
   }
-  if constexpr (std::is_same_v<T, float>)
-    SK_CUFFT_CHECK(cufftExecC2R(handle, asCufft(scratch.data()), asCufft(target)));
-  else
-    SK_CUFFT_CHECK(cufftExecZ2D(handle, asCufft(scratch.data()), asCufft(target)));
+  for (int e = 0; e < batch / chunk; ++e) {
+    SK_CUDA_CHECK(cudaMemcpyAsync(scratch.data(), in + e * chunk * fourierPoints, scratch.bytes(),
+                                  cudaMemcpyDeviceToDevice, stream));
+    Complex<T>* from = scratch.data();
+    T* to = target + e * chunk * points;
+    if constexpr (std::is_same_v<T, float>)
+      SK_CUFFT_CHECK(cufftExecC2R(handle, asCufft(from), asCufft(to)));
+    else
+      SK_CUFFT_CHECK(cufftExecZ2D(handle, asCufft(from), asCufft(to)));
+  }
   if (target != out)
     SK_CUDA_CHECK(cudaMemcpyAsync(out, target, alignedReal.bytes(), cudaMemcpyDeviceToDevice, stream));
 }
@@ -339,18 +364,18 @@ void FFTPlan<T>::Impl::createBackendPlans(const Stream&) {
   const std::string shape = shapeText(kind, sizes, batch);
   const std::string prefix = Api::prefix;
   // FFTW plans on arrays that it is given; these serve planning only and are freed after.
-  DeviceBuffer<Complex<T>> fourierArray(fourierSize);
+  DeviceBuffer<Complex<T>> fourierArray(fourierPoints * chunk);
   std::lock_guard<std::mutex> lock(plannerMutex());
   initializeThreadsOnce();
   // Read at each planning so that plans follow omp_set_num_threads.
   Api::planWithThreads(omp_get_max_threads());
   if (kind == FFTKind::C2C) {
-    DeviceBuffer<Complex<T>> otherArray(fourierSize);
+    DeviceBuffer<Complex<T>> otherArray(fourierPoints * chunk);
     auto* a = asFftw<T>(fourierArray.data());
     auto* b = asFftw<T>(otherArray.data());
     // From a to out: out == a plans in place.
     auto plan = [&](auto* out, int sign, unsigned flags) {
-      auto p = Api::planDft(l.rank, l.n, batch, a, l.realSpaceEmbed, 1, l.realSpaceDistance, out,
+      auto p = Api::planDft(l.rank, l.n, chunk, a, l.realSpaceEmbed, 1, l.realSpaceDistance, out,
                             l.fourierSpaceEmbed, 1, l.fourierSpaceDistance, sign, planFlags | flags);
       SK_FFTW_CHECK_PLAN(p, (prefix + "_plan_many_dft").c_str(), shape);
       return p;
@@ -360,14 +385,14 @@ void FFTPlan<T>::Impl::createBackendPlans(const Stream&) {
     inverseOutOfPlace = plan(b, FFTW_BACKWARD, FFTW_PRESERVE_INPUT);
     inverseInPlace = plan(a, FFTW_BACKWARD, 0);
   } else if (kind == FFTKind::R2C) {
-    DeviceBuffer<T> realArray(realSize);
-    forwardOutOfPlace = Api::planR2C(l.rank, l.n, batch, realArray.data(), l.realSpaceEmbed, 1, l.realSpaceDistance,
+    DeviceBuffer<T> realArray(points * chunk);
+    forwardOutOfPlace = Api::planR2C(l.rank, l.n, chunk, realArray.data(), l.realSpaceEmbed, 1, l.realSpaceDistance,
                                      asFftw<T>(fourierArray.data()), l.fourierSpaceEmbed, 1,
                                      l.fourierSpaceDistance, planFlags | FFTW_PRESERVE_INPUT);
     SK_FFTW_CHECK_PLAN(forwardOutOfPlace, (prefix + "_plan_many_dft_r2c").c_str(), shape);
   } else {
-    DeviceBuffer<T> realArray(realSize);
-    inverseOutOfPlace = Api::planC2R(l.rank, l.n, batch, asFftw<T>(fourierArray.data()), l.fourierSpaceEmbed, 1,
+    DeviceBuffer<T> realArray(points * chunk);
+    inverseOutOfPlace = Api::planC2R(l.rank, l.n, chunk, asFftw<T>(fourierArray.data()), l.fourierSpaceEmbed, 1,
                                      l.fourierSpaceDistance, realArray.data(), l.realSpaceEmbed, 1,
                                      l.realSpaceDistance, planFlags | FFTW_DESTROY_INPUT);
     SK_FFTW_CHECK_PLAN(inverseOutOfPlace, (prefix + "_plan_many_dft_c2r").c_str(), shape);
@@ -386,18 +411,22 @@ void FFTPlan<T>::Impl::c2c(const Complex<T>* in, Complex<T>* out, int sign) {
   const bool inPlace = static_cast<const void*>(in) == static_cast<const void*>(out);
   FftwPlan plan = sign < 0 ? (inPlace ? forwardInPlace : forwardOutOfPlace)
                            : (inPlace ? inverseInPlace : inverseOutOfPlace);
-  Fftw<T>::executeDft(plan, asFftw<T>(in), asFftw<T>(out));
+  const std::size_t step = chunk * points;
+  for (int e = 0; e < batch / chunk; ++e) Fftw<T>::executeDft(plan, asFftw<T>(in + e * step), asFftw<T>(out + e * step));
 }
 
 template <class T>
 void FFTPlan<T>::Impl::r2c(const T* in, Complex<T>* out) {
-  Fftw<T>::executeR2C(forwardOutOfPlace, asFftw<T>(in), asFftw<T>(out));
+  for (int e = 0; e < batch / chunk; ++e)
+    Fftw<T>::executeR2C(forwardOutOfPlace, asFftw<T>(in + e * chunk * points), asFftw<T>(out + e * chunk * fourierPoints));
 }
 
 template <class T>
 void FFTPlan<T>::Impl::c2r(const Complex<T>* in, T* out) {
-  std::memcpy(scratch.data(), in, scratch.bytes());
-  Fftw<T>::executeC2R(inverseOutOfPlace, asFftw<T>(scratch.data()), out);
+  for (int e = 0; e < batch / chunk; ++e) {
+    std::memcpy(scratch.data(), in + e * chunk * fourierPoints, scratch.bytes());
+    Fftw<T>::executeC2R(inverseOutOfPlace, asFftw<T>(scratch.data()), out + e * chunk * points);
+  }
 }
 
 #endif

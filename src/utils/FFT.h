@@ -60,6 +60,11 @@ struct FFTDescription {
   FFTKind kind = FFTKind::C2C;
   std::vector<int> sizes;  // {nx}, {nx, ny} or {nx, ny, nz}, x fastest (see above)
   int batch = 1;           // number of transforms of this shape stored one after the other
+  // At most this many transforms of the batch per backend execution (0: as many as fit the int
+  // index range of cuFFT's and FFTW's plan interfaces, 2^31 - 1 values on either side). Batches
+  // beyond that range run as several executions of a divisor of the batch; a smaller cap also
+  // bounds cuFFT's work area, which grows with the planned batch.
+  int maxBatchPerExecution = 0;
 };
 
 // A plan for T = float or double (both instantiated in FFT.cu). Construction validates the
@@ -85,8 +90,8 @@ class FFTPlan {
   // C2R: in holds fourierSpaceSize() values of a Hermitian spectrum (that of a real field; for
   // others, e.g. a nonzero imaginary part at k = 0, the result depends on the backend), out
   // realSpaceSize().
-  // `in` is kept: cuFFT and FFTW overwrite the input of a C2R transform, so the plan copies it
-  // into a scratch buffer of its own (fourierSpaceSize() values) first.
+  // `in` is kept: cuFFT and FFTW overwrite the input of a C2R transform, so the plan copies it,
+  // one execution's part at a time (see maxBatchPerExecution), into a scratch buffer of its own.
   void inverse(const Complex<T>* in, T* out);
 
   FFTKind kind() const;

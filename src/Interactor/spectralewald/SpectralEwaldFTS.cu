@@ -828,13 +828,20 @@ void SpectralEwaldFTS::setConfiguration(ParticleData& particles, const Box& box,
     const int slots = std::max(6, inverseBatch + (parameters_.pressure ? 1 : 0));
     grid_.resize(std::size_t(slots) * M * M * M);
     spectrum_.resize(std::size_t(slots) * nxh * M * M);
-    forwardPlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::R2C, {M, M, M}, 3}, stream);
-    inversePlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::C2R, {M, M, M}, inverseBatch}, stream);
+    // Grids of 256³ points and more fill the GPU one transform at a time: their plans run one per
+    // execution, so that cuFFT's work area and the C2R input copy stay one grid's size (at N = 10⁶,
+    // M = 810, the batched plans' extra memory alone would exceed the budget left for the matrix).
+    const auto plan = [&](FFTKind kind, int batch) {
+      FFTDescription d{kind, {M, M, M}, batch};
+      d.maxBatchPerExecution = double(M) * M * M >= double(1 << 24) ? 1 : 0;
+      return std::make_unique<FFTPlan<real>>(d, stream);
+    };
+    forwardPlan_ = plan(FFTKind::R2C, 3);
+    inversePlan_ = plan(FFTKind::C2R, inverseBatch);
     forwardPressurePlan_.reset(), inversePressurePlan_.reset();
     if (parameters_.pressure) {
-      forwardPressurePlan_ = std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::R2C, {M, M, M}, 4}, stream);
-      inversePressurePlan_ =
-          std::make_unique<FFTPlan<real>>(FFTDescription{FFTKind::C2R, {M, M, M}, inverseBatch + 1}, stream);
+      forwardPressurePlan_ = plan(FFTKind::R2C, 4);
+      inversePressurePlan_ = plan(FFTKind::C2R, inverseBatch + 1);
     }
     if (chosen_.imageSum) {
       list_.reset();  // the direct image loop needs none
