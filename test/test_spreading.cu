@@ -6,7 +6,7 @@
 //    at every node and every lattice image (the window rule of Spreading.h stated in Cartesian terms);
 //  * the self term J S = ∫Φ², exact shifts under whole-cell translations, and bounded variation
 //    under fractional ones;
-//  * tuned (CUDA block-per-particle) against portable (one thread per particle) results;
+//  * tuned (CUDA warp-per-particle) against portable (one thread per particle) results;
 //  * bad input → InvalidArgument naming the value.
 #include <gtest/gtest.h>
 
@@ -46,6 +46,12 @@ std::vector<Geometry> geometries() {
           {"sheared +0.3", base.sheared(real(0.3)), {20, 24, 18}},
           {"sheared -0.41", base.sheared(real(-0.41)), {20, 24, 18}},
           {"sheared cube, uneven grid", Box::periodic(8).sheared(real(0.45)), {16, 12, 14}}};
+}
+// Plus a grid smaller than the tiled path's (8 + P − 1)³ box, whose box wraps onto itself.
+std::vector<Geometry> geometriesWithSmallGrid() {
+  auto g = geometries();
+  g.push_back({"orthorhombic, grid smaller than a tile box", Box::periodic(10, 12, 9), {9, 10, 8}});
+  return g;
 }
 
 // Kernels used throughout: an isotropic Gaussian (σ = 0.625 = 1.25 h, support 8) and the ES kernel
@@ -99,7 +105,8 @@ std::vector<real> spreadOnHost(const Grid& grid, const TensorKernel<K>& kernel, 
   DeviceBuffer<Real3> dr(r), dv(v);
   DeviceBuffer<real> g(3 * std::size_t(grid.points()));
   g.fillZero();
-  spread(grid, kernel, dr.data(), dv.data(), int(r.size()), g.data(), {}, algorithm);
+  SpreadingWorkspace workspace;  // lets automatic and tiled take the tiled path on CUDA
+  spread(grid, kernel, dr.data(), dv.data(), int(r.size()), g.data(), {}, algorithm, &workspace);
   return g.toHost();
 }
 template <class K>
@@ -186,7 +193,11 @@ std::vector<double> directSpread(const Grid& grid, const Reference3D& k, const s
   return out;
 }
 
-const SpreadingAlgorithm bothAlgorithms[] = {SpreadingAlgorithm::portable, SpreadingAlgorithm::tuned};
+const SpreadingAlgorithm allAlgorithms[] = {SpreadingAlgorithm::portable, SpreadingAlgorithm::tuned,
+                                            SpreadingAlgorithm::tiled};
+const char* algorithmName(SpreadingAlgorithm a) {
+  return a == SpreadingAlgorithm::tuned ? "tuned" : a == SpreadingAlgorithm::tiled ? "tiled" : "portable";
+}
 
 // ---- (1) adjointness -------------------------------------------------------------------------------
 template <class K>
@@ -201,8 +212,8 @@ void checkAdjoint(const Geometry& geo, const TensorKernel<K>& kernel, const char
   const auto us = shiftedReals(N, 14);
   const auto vs = shiftedReals(grid.points(), 15);
   const double h3 = grid.cellVolume();
-  for (SpreadingAlgorithm algorithm : bothAlgorithms) {
-    SCOPED_TRACE(geo.name + ", " + kernelName + (algorithm == SpreadingAlgorithm::tuned ? ", tuned" : ", portable"));
+  for (SpreadingAlgorithm algorithm : allAlgorithms) {
+    SCOPED_TRACE(geo.name + ", " + kernelName + ", " + algorithmName(algorithm));
     // Vector: ⟨S u, v⟩_grid = h³ Σ_c Σ_g (Su)_cg v_cg  vs  ⟨u, J v⟩ = Σ_i u_i · (Jv)_i.
     const auto Su = spreadOnHost(grid, kernel, r, u, algorithm);
     const auto Jv = interpolateOnHost(grid, kernel, v, r, algorithm);
@@ -215,7 +226,8 @@ void checkAdjoint(const Geometry& geo, const TensorKernel<K>& kernel, const char
     DeviceBuffer<Real3> dr(r);
     DeviceBuffer<real> dus(us), dvs(vs), grid1(grid.points()), Jvs(N);
     grid1.fillZero();
-    spread(grid, kernel, dr.data(), dus.data(), N, grid1.data(), {}, algorithm);
+    SpreadingWorkspace workspace;
+    spread(grid, kernel, dr.data(), dus.data(), N, grid1.data(), {}, algorithm, &workspace);
     interpolate(grid, kernel, dvs.data(), dr.data(), N, Jvs.data(), {}, algorithm);
     const auto Sus = grid1.toHost(), Jvsh = Jvs.toHost();
     double lhs1 = 0, rhs1 = 0;
@@ -228,7 +240,7 @@ void checkAdjoint(const Geometry& geo, const TensorKernel<K>& kernel, const char
 }  // namespace
 
 TEST(Spreading, InterpolationIsTheAdjointOfSpreading) {
-  for (const auto& geo : geometries()) {
+  for (const auto& geo : geometriesWithSmallGrid()) {
     const Grid grid(geo.box, geo.n);
     checkAdjoint(geo, gaussian(grid), "Gaussian");
     checkAdjoint(geo, es(grid), "ES per axis");
@@ -304,7 +316,7 @@ void checkDirect(const Grid& grid, const TensorKernel<K>& kernel, const std::str
   const auto expected = directSpread(grid, reference(grid, kernel), r, wd);
   double largest = 0;
   for (double x : expected) largest = std::max(largest, std::fabs(x));
-  for (SpreadingAlgorithm algorithm : bothAlgorithms) {
+  for (SpreadingAlgorithm algorithm : allAlgorithms) {
     const auto got = spreadOnHost(grid, kernel, r, v, algorithm);
     double worst = 0;
     const double comp[3] = {c.x, c.y, c.z};
@@ -400,12 +412,13 @@ TEST(Spreading, SelfTermMatchesTheKernelOverlapAndIsTranslationInvariant) {
   }
 }
 
-// ---- (5) tuned against portable ----------------------------------------------------------------------
-// On CUDA the tuned path is the block-per-particle kernel; on the CPU both run the portable loop, so
+// ---- (5) tuned and tiled against portable ---------------------------------------------------------------
+// On CUDA the tuned path is the warp-per-particle kernel and the tiled one sums tiles in shared
+// memory (where it applies: the unsheared geometries); on the CPU all run the portable loop, so
 // there the test only checks that the dispatch runs. Particles are crowded into a small region so
-// that the atomics of many blocks collide on the same nodes.
+// that the atomics of many warps (and many particles of one tile) collide on the same nodes.
 TEST(Spreading, TunedMatchesPortable) {
-  for (const auto& geo : geometries()) {
+  for (const auto& geo : geometriesWithSmallGrid()) {
     const Grid grid(geo.box, geo.n);
     const int N = 2000;
     const auto r = randomPositions(geo.box, N, 51, 0.15);
@@ -414,10 +427,12 @@ TEST(Spreading, TunedMatchesPortable) {
     auto compare = [&](const auto& kernel, const char* name) {
       SCOPED_TRACE(geo.name + ", " + name);
       const auto a = spreadOnHost(grid, kernel, r, v, SpreadingAlgorithm::portable);
-      const auto b = spreadOnHost(grid, kernel, r, v, SpreadingAlgorithm::tuned);
-      double worst = 0;
-      for (std::size_t g = 0; g < a.size(); ++g) worst = std::max(worst, std::fabs(double(a[g]) - b[g]));
-      EXPECT_LE(worst, (inDouble ? 1e-12 : 1e-5) * maxAbs(a)) << "spread";
+      for (SpreadingAlgorithm algorithm : {SpreadingAlgorithm::tuned, SpreadingAlgorithm::tiled}) {
+        const auto b = spreadOnHost(grid, kernel, r, v, algorithm);
+        double worst = 0;
+        for (std::size_t g = 0; g < a.size(); ++g) worst = std::max(worst, std::fabs(double(a[g]) - b[g]));
+        EXPECT_LE(worst, (inDouble ? 1e-12 : 1e-5) * maxAbs(a)) << "spread, " << algorithmName(algorithm);
+      }
       const auto ia = interpolateOnHost(grid, kernel, field, r, SpreadingAlgorithm::portable);
       const auto ib = interpolateOnHost(grid, kernel, field, r, SpreadingAlgorithm::tuned);
       double largest = 0, diff = 0;

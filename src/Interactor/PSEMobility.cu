@@ -543,7 +543,9 @@ void PSEMobility::waveSpace(const Real3* forces, real noiseAmplitude, std::uint6
   const TensorKernel<GaussianKernel> kernel = spreadingKernel();
   if (forces) {
     grid_.fillZero(stream);
-    spread(grid, kernel, p.positions().data(), forces, p.size(), grid_.data(), stream);
+    if (!spreading_) spreading_ = std::make_unique<SpreadingWorkspace>();
+    spread(grid, kernel, p.positions().data(), forces, p.size(), grid_.data(), stream, SpreadingAlgorithm::automatic,
+           spreading_.get());
     forwardPlan_->forward(grid_.data(), spectrum_.data());
   }
   const Int3 n = chosen_.grid;

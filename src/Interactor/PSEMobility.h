@@ -88,6 +88,7 @@
 namespace stokesian {
 
 class NeighbourList;
+struct SpreadingWorkspace;
 
 class PSEMobility : public Mobility {
  public:
@@ -191,6 +192,7 @@ class PSEMobility : public Mobility {
   DeviceBuffer<real> table_;  // F, G interleaved: table_[2k] = F(k dr), table_[2k+1] = G(k dr)
   DeviceBuffer<real> grid_;   // 3 real grids
   DeviceBuffer<Complex<real>> spectrum_;
+  std::unique_ptr<SpreadingWorkspace> spreading_;  // the tiled spreading's scratch (utils/Spreading.h)
   DeviceBuffer<Real3> scratch_, noise_;
   std::unique_ptr<LanczosSqrt> lanczos_;
 };

@@ -38,7 +38,8 @@
 //      index block would cut the kernel at the sheared faces instead, at a Cartesian half-width
 //      reduced by 1/√(1+γ²) in the worst direction.
 //  (3) Rows stay uniform in Cartesian x, so the weights stay separable row by row:
-//      P_x P_y + P_y + P_z kernel evaluations per particle, not P_x P_y P_z.
+//      P_x P_y + P_y + P_z kernel evaluations per particle, not P_x P_y P_z (the portable path; the
+//      tuned one trades that for keeping nothing in shared memory, see Algorithms).
 // For P even the window is the P nodes nearest the particle; for P odd it is centred on the
 // nearest node. Supports must not exceed the grid (P_a ≤ n_a), so no node is visited twice.
 //
@@ -55,15 +56,29 @@
 //
 // Algorithms. SpreadingAlgorithm::portable: one thread per particle over its whole support
 // (parallelFor), spreading with atomicAddTo, interpolating without atomics. ::tuned (CUDA only):
-// one thread block per particle; the block first computes the P_x P_y row weights and P_z plane
-// weights (and the wrapped row/plane offsets) into shared memory, then its threads split the
-// P_x P_y P_z support, x fastest so that neighbouring threads touch neighbouring nodes (coalesced
-// atomics); interpolation reduces the block's partial sums by warp shuffles (the UAMMD IBM /
-// cuFINUFFT "block per particle" technique, the one PSE used, Sec. III). ::automatic picks tuned on
-// CUDA and portable on the CPU, where tuned also runs the portable path. Either way the result is
-// the same up to the order of floating-point additions (atomics make spreading's order, hence its
-// last bits, non-deterministic on both backends). Work is queued on `stream` (CUDA) or done on
-// return (CPU); pointers are device pointers (DeviceBuffer::data()).
+// one warp per particle, 8 particles per block, no shared memory and no barrier. Lane l computes
+// plane l's φ_z and wrapped offset and row l's φ_y, centre c_j, first node and offsets in its own
+// registers; the warp then splits the P_x P_y P_z support, x fastest so that neighbouring lanes
+// touch neighbouring nodes (coalesced atomics), each lane fetching its point's row and plane
+// values by warp shuffles and evaluating φ_x itself (P_x P_y P_z + P_y + P_z kernel evaluations, the
+// price of keeping nothing in shared memory); interpolation reduces the lanes' partial sums by
+// shuffles. It replaces the block-per-particle scheme of the UAMMD IBM / cuFINUFFT spreaders and of
+// PSE (Sec. III), whose 10⁶ blocks (at 10⁶ particles), each filling shared memory behind a
+// __syncthreads, made it bound by per-block overhead: J (no atomics) took 2.4 ms, as long as vector
+// S (P = 6, 3 components, 252³ nodes; on an H200, and on an H100 with the particles in cell order).
+// On that H100 the warp path takes J from 2.39 to 0.95 ms and scalar S from 1.83 to 0.87 ms; vector
+// S stays at 2.5 ms, bound by the throughput of its 6.5·10⁸ global atomic adds (the same kernel
+// without the atomics takes 0.8 ms). ::tiled (CUDA, S only) therefore sums the particles of each
+// 8³-node tile (sorted by tile each call) in shared memory first and adds the tile's
+// (8 + P − 1)³ box to the grid with coalesced atomics: the cuFINUFFT "SM" method (Shih et al.,
+// IEEE IPDPSW 2021, Sec. III B), with the warp-per-particle loop inside the tile. It needs a
+// SpreadingWorkspace from the caller, an unsheared grid and a box within 48 KB of shared memory
+// (P ≤ 8 for three float components); otherwise it runs tuned. ::automatic picks tiled (where it
+// applies) and tuned on CUDA and portable on the CPU, where tuned and tiled also run the portable
+// path. Either way the result is the same up to the order of
+// floating-point additions (atomics make spreading's order, hence its last bits, non-deterministic
+// on both backends). Work is queued on `stream` (CUDA) or done on return (CPU); pointers are device
+// pointers (DeviceBuffer::data()).
 //
 // Extension point (DP-Stokes). A non-uniform z axis (Chebyshev nodes between walls, with images)
 // replaces only the per-axis window of z (detail::firstNode / the d_z formula) and the quadrature
@@ -71,8 +86,10 @@
 #include <cstddef>
 
 #include "core/Box.h"
+#include "utils/Algorithms.h"
 #include "utils/Atomic.h"
 #include "utils/Backend.h"
+#include "utils/Buffer.h"
 #include "utils/Error.h"
 #include "utils/Kernels.h"
 #include "utils/Launch.h"
@@ -157,9 +174,18 @@ inline TensorKernel<ESKernel> esKernel(const Grid& grid, Int3 support, Real3 bet
 }
 
 enum class SpreadingAlgorithm {
-  automatic,  // tuned on CUDA, portable on the CPU
+  automatic,  // CUDA: tiled where it applies, else tuned; CPU: portable
   portable,   // one thread per particle (both backends)
-  tuned       // CUDA: one block per particle, weights in shared memory; CPU: the portable path
+  tuned,      // CUDA: one warp per particle, weights exchanged by shuffles; CPU: the portable path
+  tiled       // CUDA: S through shared-memory tiles where it applies (see Algorithms), else tuned;
+              // J as tuned; CPU: the portable path
+};
+
+// Scratch of the tiled S (CUDA): the particles' tile keys, their order sorted by tile and each
+// tile's first entry. Owned by the caller (a solver keeps one across calls, so that nothing is
+// allocated per call after the first); spread without one never takes the tiled path.
+struct SpreadingWorkspace {
+  DeviceBuffer<int> tileOfParticle, order, tileStart;
 };
 
 namespace detail {
@@ -255,132 +281,252 @@ struct PortableInterpolate {
 };
 
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
-// Tuned CUDA path: one block per particle (blockIdx.x). Shared memory (dynamic):
-//   real rowWeight[Py][Px]  = φ_y(d_y) φ_x(d_x) of row jj, node ii
-//   real planeWeight[Pz]
-//   int  rowFirst[Py]       = wrapped first x node of row jj
-//   int  rowOffset[Py]      = nx · wrap(j)
-//   int  planeOffset[Pz]    = nx ny · wrap(k)
-inline std::size_t tunedSharedBytes(int Px, int Py, int Pz) {
-  return sizeof(real) * std::size_t(Px * Py + Pz) + sizeof(int) * std::size_t(2 * Py + Pz);
-}
-inline int tunedBlockSize(int support) {
-  const int warps = (support + 31) / 32;
-  return warps >= 8 ? 256 : 32 * warps;
-}
+// Tuned CUDA path: one warp per particle, several particles per block, no shared memory.
+constexpr int tunedWarpsPerBlock = 8;
+constexpr unsigned fullWarp = 0xffffffffu;
 
-template <class K>
-__device__ void tunedWeights(const Grid& grid, const TensorKernel<K>& kernel, Real3 r, real* rowWeight,
-                             real* planeWeight, int* rowFirst, int* rowOffset, int* planeOffset) {
+// Visits the support of the particle at r with the 32 lanes of one warp: visit(node, weight) for the
+// points t = lane, lane + 32, ... of the P_x P_y P_z block, x fastest (t = ii + P_x (jj + P_y kk)),
+// so that neighbouring lanes touch neighbouring nodes of a row (coalesced accesses). The support,
+// the wrap rules and the weights are those of forEachSupportNode, computed by the same expressions
+// in the same order, so S and J differ from the portable path only in the order of summation.
+// Lane l holds plane l (l < P_z) and row l (l < P_y) in registers; the other lanes fetch them by
+// shuffles (supports are at most maxKernelSupport = 32 per axis: one lane per row/plane suffices).
+// All 32 lanes must call it with the same r: the shuffles use the full mask, so every lane runs the
+// same number of steps and shuffles on each; only visit() is skipped past the end of the support
+// (so visit() itself must not shuffle).
+template <class K, class Visit>
+__device__ __forceinline__ void forEachSupportNodeWarp(const Grid& grid, const TensorKernel<K>& kernel, Real3 r,
+                                                       int lane, Visit&& visit) {
+  static_assert(maxKernelSupport <= 32, "one lane per row and per plane needs supports of at most 32");
   const Int3 n = grid.size();
   const Real3 h = grid.spacing(), u = grid.gridCoordinates(r);
   const int Px = kernel.x.support(), Py = kernel.y.support(), Pz = kernel.z.support();
-  const int j0 = firstNode(u.y, Py), k0 = firstNode(u.z, Pz);
-  for (int t = threadIdx.x; t < Px * Py; t += blockDim.x) {
-    const int jj = t / Px, ii = t - jj * Px;
-    const real dj = real(j0 + jj) - u.y, cx = u.x - grid.shear() * dj;
-    const int i0 = firstNode(cx, Px);
-    rowWeight[t] = kernel.y(h.y * dj) * kernel.x(h.x * (real(i0 + ii) - cx));
-    if (ii == 0) {
-      rowFirst[jj] = Grid::wrap(i0, n.x);
-      rowOffset[jj] = Grid::wrap(j0 + jj, n.y) * n.x;
+  const int k0 = firstNode(u.z, Pz), j0 = firstNode(u.y, Py);
+  real planeWeight = 0, rowWeight = 0, rowCentre = 0;  // φ_z(d_z) of plane l; φ_y(d_y), c_j of row l
+  int planeOffset = 0, rowFirst = 0, rowFirstWrapped = 0, rowOffset = 0;
+  if (lane < Pz) {
+    planeWeight = kernel.z(h.z * (real(k0 + lane) - u.z));
+    planeOffset = Grid::wrap(k0 + lane, n.z) * n.x * n.y;
+  }
+  if (lane < Py) {
+    const real dj = real(j0 + lane) - u.y;
+    rowWeight = kernel.y(h.y * dj);
+    rowCentre = u.x - grid.shear() * dj;
+    rowFirst = firstNode(rowCentre, Px);
+    rowFirstWrapped = Grid::wrap(rowFirst, n.x);
+    rowOffset = Grid::wrap(j0 + lane, n.y) * n.x;
+  }
+  // (ii, jj, kk) of t, advanced by 32 points per step as a mixed-radix addition (32 = rowStep rows +
+  // nodeStep nodes, rowStep = planeStep planes + rowInPlaneStep rows): P_x and P_y are runtime
+  // values, and two integer divisions per point would cost as much as the rest of the index math.
+  int ii = lane % Px, jj = (lane / Px) % Py, kk = lane / (Px * Py);
+  const int rowStep = 32 / Px, nodeStep = 32 - rowStep * Px;
+  const int planeStep = rowStep / Py, rowInPlaneStep = rowStep - planeStep * Py;
+  const int total = Px * Py * Pz;
+  for (int base = 0; base < total; base += 32) {
+    // Lanes past the end (t >= total) may have kk >= P_z: clamp so they read a real lane's value.
+    const int plane = min(kk, Pz - 1);
+    const real wz = __shfl_sync(fullWarp, planeWeight, plane);
+    const int zOffset = __shfl_sync(fullWarp, planeOffset, plane);
+    const real wy = __shfl_sync(fullWarp, rowWeight, jj);
+    const real cx = __shfl_sync(fullWarp, rowCentre, jj);
+    const int i0 = __shfl_sync(fullWarp, rowFirst, jj);
+    const int i0w = __shfl_sync(fullWarp, rowFirstWrapped, jj);
+    const int yOffset = __shfl_sync(fullWarp, rowOffset, jj);
+    if (base + lane < total) {
+      int iw = i0w + ii;
+      if (iw >= n.x) iw -= n.x;
+      visit(zOffset + yOffset + iw, wz * (wy * kernel.x(h.x * (real(i0 + ii) - cx))), ii, jj, kk);
+    }
+    ii += nodeStep;
+    jj += rowInPlaneStep;
+    kk += planeStep;
+    if (ii >= Px) {
+      ii -= Px;
+      ++jj;
+    }
+    if (jj >= Py) {
+      jj -= Py;
+      ++kk;
     }
   }
-  for (int kk = threadIdx.x; kk < Pz; kk += blockDim.x) {
-    planeWeight[kk] = kernel.z(h.z * (real(k0 + kk) - u.z));
-    planeOffset[kk] = Grid::wrap(k0 + kk, n.z) * n.x * n.y;
-  }
 }
 
-// The shared-memory arrays of one particle's support (layout of tunedSharedBytes), filled by
-// tunedWeights: the one place both tuned kernels carve the dynamic shared memory.
-struct TunedSupport {
-  real* rowWeight;
-  real* planeWeight;
-  int* rowFirst;
-  int* rowOffset;
-  int* planeOffset;
-};
-template <class K>
-__device__ TunedSupport tunedSupport(unsigned char* shared, const Grid& grid, const TensorKernel<K>& kernel, Real3 r) {
-  const int Px = kernel.x.support(), Py = kernel.y.support(), Pz = kernel.z.support();
-  TunedSupport t;
-  t.rowWeight = reinterpret_cast<real*>(shared);
-  t.planeWeight = t.rowWeight + Px * Py;
-  t.rowFirst = reinterpret_cast<int*>(t.planeWeight + Pz);
-  t.rowOffset = t.rowFirst + Py;
-  t.planeOffset = t.rowOffset + Py;
-  tunedWeights(grid, kernel, r, t.rowWeight, t.planeWeight, t.rowFirst, t.rowOffset, t.planeOffset);
-  return t;
+// The particle of this warp: blockIdx.x · tunedWarpsPerBlock + warp, or -1 past the end (unsigned
+// arithmetic: the last block's index may pass INT_MAX for n near it). All lanes of a warp agree.
+__device__ __forceinline__ int tunedParticle(int n) {
+  const unsigned p = blockIdx.x * unsigned(tunedWarpsPerBlock) + (threadIdx.x >> 5);
+  return p < unsigned(n) ? int(p) : -1;
 }
+inline int tunedBlocks(int n) { return (n - 1) / tunedWarpsPerBlock + 1; }  // n > 0; no overflow
 
 template <class K, int C>
-__global__ void spreadTunedKernel(Grid grid, TensorKernel<K> kernel, const Real3* positions, const real* values,
-                                  real* out) {
-  extern __shared__ __align__(16) unsigned char spreadShared[];
-  const int Px = kernel.x.support(), Py = kernel.y.support(), Pz = kernel.z.support();
-  const int p = blockIdx.x;
-  const TunedSupport support = tunedSupport(spreadShared, grid, kernel, positions[p]);
-  const real* rowWeight = support.rowWeight;
-  const real* planeWeight = support.planeWeight;
-  const int* rowFirst = support.rowFirst;
-  const int* rowOffset = support.rowOffset;
-  const int* planeOffset = support.planeOffset;
+__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+    spreadTunedKernel(Grid grid, TensorKernel<K> kernel, const Real3* positions, const real* values, real* out,
+                      int n) {
+  const int p = tunedParticle(n);
+  if (p < 0) return;  // the whole warp: its lanes share p
+  const int lane = threadIdx.x & 31;
   real v[C];
-  for (int c = 0; c < C; ++c) v[c] = values[C * p + c];
-  __syncthreads();
-  const int nx = grid.size().x;
+  for (int c = 0; c < C; ++c) v[c] = values[C * std::ptrdiff_t(p) + c];
   const std::ptrdiff_t stride = grid.points();
-  for (int t = threadIdx.x; t < Px * Py * Pz; t += blockDim.x) {
-    const int row = t / Px, ii = t - row * Px, kk = row / Py, jj = row - kk * Py;
-    int iw = rowFirst[jj] + ii;
-    if (iw >= nx) iw -= nx;
-    const real w = rowWeight[jj * Px + ii] * planeWeight[kk];
-    real* node = out + planeOffset[kk] + rowOffset[jj] + iw;
-    for (int c = 0; c < C; ++c) atomicAdd(node + c * stride, w * v[c]);
-  }
+  forEachSupportNodeWarp(grid, kernel, positions[p], lane, [&](int node, real w, int, int, int) {
+    for (int c = 0; c < C; ++c) atomicAdd(out + c * stride + node, w * v[c]);
+  });
 }
 
 template <class K, int C>
-__global__ void interpolateTunedKernel(Grid grid, TensorKernel<K> kernel, const Real3* positions, const real* in,
-                                       real* out) {
-  extern __shared__ __align__(16) unsigned char interpolateShared[];
-  __shared__ real warpSum[C][32];
-  const int Px = kernel.x.support(), Py = kernel.y.support(), Pz = kernel.z.support();
-  const int p = blockIdx.x;
-  const TunedSupport support = tunedSupport(interpolateShared, grid, kernel, positions[p]);
-  const real* rowWeight = support.rowWeight;
-  const real* planeWeight = support.planeWeight;
-  const int* rowFirst = support.rowFirst;
-  const int* rowOffset = support.rowOffset;
-  const int* planeOffset = support.planeOffset;
-  __syncthreads();
-  const int nx = grid.size().x;
+__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+    interpolateTunedKernel(Grid grid, TensorKernel<K> kernel, const Real3* positions, const real* in, real* out,
+                           int n) {
+  const int p = tunedParticle(n);
+  if (p < 0) return;  // the whole warp: its lanes share p
+  const int lane = threadIdx.x & 31;
   const std::ptrdiff_t stride = grid.points();
   real sum[C];
   for (int c = 0; c < C; ++c) sum[c] = 0;
-  for (int t = threadIdx.x; t < Px * Py * Pz; t += blockDim.x) {
-    const int row = t / Px, ii = t - row * Px, kk = row / Py, jj = row - kk * Py;
-    int iw = rowFirst[jj] + ii;
-    if (iw >= nx) iw -= nx;
-    const real w = rowWeight[jj * Px + ii] * planeWeight[kk];
-    const real* node = in + planeOffset[kk] + rowOffset[jj] + iw;
-    for (int c = 0; c < C; ++c) sum[c] += w * node[c * stride];
-  }
-  // Block reduction: within each warp by shuffles, then the warp sums by the first warp.
-  const int lane = threadIdx.x & 31, warp = threadIdx.x >> 5, warps = blockDim.x >> 5;
+  forEachSupportNodeWarp(grid, kernel, positions[p], lane, [&](int node, real w, int, int, int) {
+    for (int c = 0; c < C; ++c) sum[c] += w * in[c * stride + node];
+  });
   for (int c = 0; c < C; ++c)
-    for (int offset = 16; offset > 0; offset >>= 1) sum[c] += __shfl_down_sync(0xffffffffu, sum[c], offset);
+    for (int offset = 16; offset > 0; offset >>= 1) sum[c] += __shfl_xor_sync(fullWarp, sum[c], offset);
   if (lane == 0)
-    for (int c = 0; c < C; ++c) warpSum[c][warp] = sum[c];
+    for (int c = 0; c < C; ++c) out[C * std::ptrdiff_t(p) + c] = grid.cellVolume() * sum[c];
+}
+
+// Tiled S. The grid is cut into tiles of spreadTile³ nodes (the last ones along an axis may be
+// smaller); a particle belongs to the tile of its window's first node (i0, j0, k0), wrapped, so its
+// whole support lies in the tile's (spreadTile + P − 1)³ box. One block per tile sums its
+// particles (one warp each, forEachSupportNodeWarp) into that box in shared memory, then adds the
+// box to the grid: a row of the box is contiguous in the grid, so these global atomics are
+// coalesced, and there are ((8 + P − 1)/8)³ ≈ 4.3 per node (P = 6) instead of one per particle per
+// support point (7.2 at φ = 0.4, 10⁶ particles, 252³ nodes). Only for unsheared grids (a sheared
+// support moves along x with the row) whose box fits tiledSharedLimit; otherwise the tuned path.
+constexpr int spreadTile = 8;
+constexpr std::size_t tiledSharedLimit = 48 * 1024;  // the default dynamic shared memory per block
+
+inline Int3 tileCounts(const Grid& grid) {
+  const Int3 n = grid.size();
+  return {(n.x + spreadTile - 1) / spreadTile, (n.y + spreadTile - 1) / spreadTile,
+          (n.z + spreadTile - 1) / spreadTile};
+}
+template <class K>
+SK_INLINE Int3 tileBox(const TensorKernel<K>& kernel) {
+  return {spreadTile + kernel.x.support() - 1, spreadTile + kernel.y.support() - 1, spreadTile + kernel.z.support() - 1};
+}
+template <class K, int C>
+std::size_t tiledSharedBytes(const TensorKernel<K>& kernel) {
+  const Int3 b = tileBox(kernel);
+  return std::size_t(b.x) * b.y * b.z * C * sizeof(real);
+}
+
+// Wrapped first node of the window along each axis (unsheared grid).
+template <class K>
+SK_INLINE Int3 firstNodes(const Grid& grid, const TensorKernel<K>& kernel, Real3 r) {
+  const Int3 n = grid.size();
+  const Real3 u = grid.gridCoordinates(r);
+  return {Grid::wrap(firstNode(u.x, kernel.x.support()), n.x), Grid::wrap(firstNode(u.y, kernel.y.support()), n.y),
+          Grid::wrap(firstNode(u.z, kernel.z.support()), n.z)};
+}
+
+template <class K>
+struct TileKeys {
+  Grid grid;
+  TensorKernel<K> kernel;
+  const Real3* positions;
+  Int3 tiles;
+  int* tileOfParticle;
+  int* order;
+  SK_HD void operator()(int p) const {
+    const Int3 f = firstNodes(grid, kernel, positions[p]);
+    tileOfParticle[p] = f.x / spreadTile + tiles.x * (f.y / spreadTile + tiles.y * (f.z / spreadTile));
+    order[p] = p;
+  }
+};
+// tileStart[t] = the first sorted entry with key ≥ t (t = 0 .. tiles), by binary search.
+struct TileStarts {
+  const int* sortedKeys;
+  int n;
+  int* tileStart;
+  SK_HD void operator()(int t) const {
+    int lo = 0, hi = n;
+    while (lo < hi) {
+      const int mid = lo + (hi - lo) / 2;
+      if (sortedKeys[mid] < t) lo = mid + 1; else hi = mid;
+    }
+    tileStart[t] = lo;
+  }
+};
+
+template <class K, int C>
+__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+    spreadTiledKernel(Grid grid, TensorKernel<K> kernel, const Real3* positions, const real* values,
+                      const int* order, const int* tileStart, Int3 tiles, real* out) {
+  extern __shared__ __align__(16) unsigned char tiledShared[];
+  real* box = reinterpret_cast<real*>(tiledShared);
+  const int tile = blockIdx.x, first = tileStart[tile], last = tileStart[tile + 1];
+  if (first == last) return;  // the whole block
+  const Int3 n = grid.size(), b = tileBox(kernel);
+  const int volume = b.x * b.y * b.z;
+  for (int i = threadIdx.x; i < C * volume; i += blockDim.x) box[i] = 0;
   __syncthreads();
-  if (warp == 0) {
+  const int x0 = (tile % tiles.x) * spreadTile, y0 = (tile / tiles.x % tiles.y) * spreadTile,
+            z0 = (tile / (tiles.x * tiles.y)) * spreadTile;
+  const int lane = threadIdx.x & 31;
+  for (int q = first + int(threadIdx.x >> 5); q < last; q += tunedWarpsPerBlock) {  // the warp's particles
+    const int p = order[q];
+    const Real3 r = positions[p];
+    const Int3 f = firstNodes(grid, kernel, r);
+    const int ox = f.x - x0, oy = f.y - y0, oz = f.z - z0;  // in [0, spreadTile)
+    real v[C];
+    for (int c = 0; c < C; ++c) v[c] = values[C * std::ptrdiff_t(p) + c];
+    forEachSupportNodeWarp(grid, kernel, r, lane, [&](int, real w, int ii, int jj, int kk) {
+      const int local = (ox + ii) + b.x * ((oy + jj) + b.y * (oz + kk));
+      for (int c = 0; c < C; ++c) atomicAdd(box + c * volume + local, w * v[c]);
+    });
+  }
+  __syncthreads();
+  const std::ptrdiff_t stride = grid.points();
+  for (int i = threadIdx.x; i < volume; i += blockDim.x) {
+    const int a = i % b.x, row = i / b.x, bj = row % b.y, bk = row / b.y;
+    int gx = x0 + a, gy = y0 + bj, gz = z0 + bk;  // past the grid's end only by the box's overhang
+    gx = gx >= n.x ? Grid::wrap(gx, n.x) : gx;
+    gy = gy >= n.y ? Grid::wrap(gy, n.y) : gy;
+    gz = gz >= n.z ? Grid::wrap(gz, n.z) : gz;
+    const std::ptrdiff_t node = gx + std::ptrdiff_t(n.x) * (gy + std::ptrdiff_t(n.y) * gz);
     for (int c = 0; c < C; ++c) {
-      real s = lane < warps ? warpSum[c][lane] : real(0);
-      for (int offset = 16; offset > 0; offset >>= 1) s += __shfl_down_sync(0xffffffffu, s, offset);
-      if (lane == 0) out[C * p + c] = grid.cellVolume() * s;
+      const real sum = box[c * volume + i];
+      if (sum != 0) atomicAdd(out + c * stride + node, sum);  // halo nodes no particle reached: none
     }
   }
+}
+
+template <class K, int C>
+bool tiledApplies(SpreadingAlgorithm algorithm, const Grid& grid, const TensorKernel<K>& kernel,
+                  const SpreadingWorkspace* workspace) {
+  return (algorithm == SpreadingAlgorithm::automatic || algorithm == SpreadingAlgorithm::tiled) && workspace &&
+         grid.shear() == 0 && tiledSharedBytes<K, C>(kernel) <= tiledSharedLimit;
+}
+
+template <class K, int C>
+void spreadTiled(const Grid& grid, const TensorKernel<K>& kernel, const Real3* positions, const real* values, int n,
+                 real* gridValues, const Stream& stream, SpreadingWorkspace& w) {
+  const Int3 tiles = tileCounts(grid);
+  const int tileCount = tiles.x * tiles.y * tiles.z;
+  if (w.tileOfParticle.size() < std::size_t(n)) {
+    w.tileOfParticle.resize(n);
+    w.order.resize(n);
+  }
+  if (w.tileStart.size() < std::size_t(tileCount) + 1) w.tileStart.resize(std::size_t(tileCount) + 1);
+  parallelFor(n, TileKeys<K>{grid, kernel, positions, tiles, w.tileOfParticle.data(), w.order.data()}, stream);
+  algorithms::sortByKey(w.tileOfParticle.data(), w.order.data(), n, stream);
+  parallelFor(tileCount + 1, TileStarts{w.tileOfParticle.data(), n, w.tileStart.data()}, stream);
+  spreadTiledKernel<K, C><<<tileCount, 32 * tunedWarpsPerBlock, tiledSharedBytes<K, C>(kernel),
+                            static_cast<cudaStream_t>(stream.native())>>>(grid, kernel, positions, values,
+                                                                           w.order.data(), w.tileStart.data(), tiles,
+                                                                           gridValues);
+  SK_CUDA_CHECK_LAUNCH(spreadTiledKernel);
 }
 #endif
 
@@ -395,20 +541,24 @@ inline bool useTuned(SpreadingAlgorithm algorithm) {
 
 template <int C, class K>
 void spreadImpl(const Grid& grid, const TensorKernel<K>& kernel, const Real3* positions, const real* values, int n,
-                real* gridValues, const Stream& stream, SpreadingAlgorithm algorithm) {
+                real* gridValues, const Stream& stream, SpreadingAlgorithm algorithm, SpreadingWorkspace* workspace) {
   checkSpreading("spread", grid, kernel, n, values, gridValues, positions);
   if (n == 0) return;
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
+  if (tiledApplies<K, C>(algorithm, grid, kernel, workspace)) {
+    spreadTiled<K, C>(grid, kernel, positions, values, n, gridValues, stream, *workspace);
+    return;
+  }
   if (useTuned(algorithm)) {
-    const int Px = kernel.x.support(), Py = kernel.y.support(), Pz = kernel.z.support();
-    spreadTunedKernel<K, C><<<n, tunedBlockSize(Px * Py * Pz), tunedSharedBytes(Px, Py, Pz),
+    spreadTunedKernel<K, C><<<tunedBlocks(n), 32 * tunedWarpsPerBlock, 0,
                               static_cast<cudaStream_t>(stream.native())>>>(grid, kernel, positions, values,
-                                                                             gridValues);
+                                                                             gridValues, n);
     SK_CUDA_CHECK_LAUNCH(spreadTunedKernel);
     return;
   }
 #endif
   (void)algorithm;
+  (void)workspace;
   parallelFor(n, PortableSpread<K, C>{grid, kernel, positions, values, gridValues}, stream);
 }
 
@@ -419,10 +569,9 @@ void interpolateImpl(const Grid& grid, const TensorKernel<K>& kernel, const real
   if (n == 0) return;
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
   if (useTuned(algorithm)) {
-    const int Px = kernel.x.support(), Py = kernel.y.support(), Pz = kernel.z.support();
-    interpolateTunedKernel<K, C><<<n, tunedBlockSize(Px * Py * Pz), tunedSharedBytes(Px, Py, Pz),
+    interpolateTunedKernel<K, C><<<tunedBlocks(n), 32 * tunedWarpsPerBlock, 0,
                                    static_cast<cudaStream_t>(stream.native())>>>(grid, kernel, positions,
-                                                                                  gridValues, out);
+                                                                                  gridValues, out, n);
     SK_CUDA_CHECK_LAUNCH(interpolateTunedKernel);
     return;
   }
@@ -433,20 +582,21 @@ void interpolateImpl(const Grid& grid, const TensorKernel<K>& kernel, const real
 
 }  // namespace detail
 
-// S, vector values: grid[c·points() + g] += Σ_i values_i.c Φ(x_g - x_i), c = x, y, z.
+// S, vector values: grid[c·points() + g] += Σ_i values_i.c Φ(x_g - x_i), c = x, y, z. A workspace
+// (kept by the caller across calls) lets CUDA take the tiled path (automatic or tiled).
 template <class K>
 void spread(const Grid& grid, const TensorKernel<K>& kernel, const Real3* positions, const Real3* values, int n,
             real* gridValues, const Stream& stream = {},
-            SpreadingAlgorithm algorithm = SpreadingAlgorithm::automatic) {
+            SpreadingAlgorithm algorithm = SpreadingAlgorithm::automatic, SpreadingWorkspace* workspace = nullptr) {
   detail::spreadImpl<3>(grid, kernel, positions, reinterpret_cast<const real*>(values), n, gridValues, stream,
-                        algorithm);
+                        algorithm, workspace);
 }
 // S, scalar values: grid[g] += Σ_i values_i Φ(x_g - x_i).
 template <class K>
 void spread(const Grid& grid, const TensorKernel<K>& kernel, const Real3* positions, const real* values, int n,
             real* gridValues, const Stream& stream = {},
-            SpreadingAlgorithm algorithm = SpreadingAlgorithm::automatic) {
-  detail::spreadImpl<1>(grid, kernel, positions, values, n, gridValues, stream, algorithm);
+            SpreadingAlgorithm algorithm = SpreadingAlgorithm::automatic, SpreadingWorkspace* workspace = nullptr) {
+  detail::spreadImpl<1>(grid, kernel, positions, values, n, gridValues, stream, algorithm, workspace);
 }
 // J, vector: out_i.c = h³ Σ_g Φ(x_g - x_i) grid[c·points() + g].
 template <class K>
