@@ -117,10 +117,6 @@ struct BoundarySums {
 template <class V>
 struct ParitySums {
   BoundarySums<V> parity[2];
-  SK_HD BoundarySums<V> total() const {
-    return {parity[0].topValue + parity[1].topValue, parity[0].bottomValue + parity[1].bottomValue,
-            parity[0].topSlope + parity[1].topSlope, parity[0].bottomSlope + parity[1].bottomSlope};
-  }
 };
 
 // a·y + b·∂z y at one end (top or bottom) of the truncated series; dz = 2/H.
@@ -138,10 +134,16 @@ SK_INLINE CD robinValue(Robin r, CD d0, CD d1, const BoundarySums<V>& s, double 
 // In-place tridiagonal solve of both parity systems (rows n couple n − 2, n, n + 2), the
 // right-hand side given as rhs(n) (read just before x[n] is written: it may read x[n] itself).
 // The previous unknowns are carried in registers, so each entry is read and written once per sweep;
-// the back substitution accumulates the boundary sums of the finished solution.
-template <class V, class Rhs>
-SK_INLINE ParitySums<V> triSolve(Series<V> x, Series<double> up, Series<double> inv, int N, double k2,
-                                 const double* weights, Rhs rhs) {
+// the back substitution accumulates the boundary sums of the finished solution, per parity of n
+// (Sums = ParitySums<V>, for the homogeneous responses) or in total (Sums = BoundarySums<V>: fewer
+// live registers in the hot loop).
+template <class V>
+SK_INLINE BoundarySums<V>& sumsOf(ParitySums<V>& s, int n) { return s.parity[n % 2]; }
+template <class V>
+SK_INLINE BoundarySums<V>& sumsOf(BoundarySums<V>& s, int) { return s; }
+template <class Sums, class V, class Rhs>
+SK_INLINE Sums triSolve(Series<V> x, Series<double> up, Series<double> inv, int N, double k2,
+                        const double* weights, Rhs rhs) {
   V previous2{}, previous1{};  // x'[n − 2], x'[n − 1] of the forward sweep
   for (int n = 0; n < N; ++n) {
     V v = rhs(n);
@@ -151,7 +153,7 @@ SK_INLINE ParitySums<V> triSolve(Series<V> x, Series<double> up, Series<double> 
     previous2 = previous1;
     previous1 = v;
   }
-  ParitySums<V> sums;
+  Sums sums;
   V next2{}, next1{};  // x[n + 2], x[n + 1]
   for (int n = N - 1; n >= 0; --n) {
     V v = x[n];
@@ -159,7 +161,7 @@ SK_INLINE ParitySums<V> triSolve(Series<V> x, Series<double> up, Series<double> 
       v = v - up[n] * next2;
       x[n] = v;
     }
-    BoundarySums<V>& s = sums.parity[n % 2];
+    BoundarySums<V>& s = sumsOf(sums, n);
     const double* w = weights + 4 * n;
     s.topValue = s.topValue + w[wTopValue] * v;
     s.bottomValue = s.bottomValue + w[wBottomValue] * v;
@@ -184,7 +186,7 @@ SK_INLINE ModeOperator modeOperator(Series<double> up, Series<double> inv, Serie
                                     double dz, const double* weights) {
   factor(up, inv, N, k2);
   const ParitySums<double> sums =
-      triSolve(h, up, inv, N, k2, weights, [k2](int n) { return n < 2 ? k2 : 0.0; });
+      triSolve<ParitySums<double>>(h, up, inv, N, k2, weights, [k2](int n) { return n < 2 ? k2 : 0.0; });
   return {up, inv, h, N, k2, dz, weights, sums};
 }
 
@@ -213,7 +215,7 @@ SK_INLINE void writeSolution(Series<CD> x, const ModeOperator& op, CD d0, CD d1,
 template <class Rhs>
 SK_INLINE void solveBVP(const ModeOperator& op, Series<CD> x, Rhs rhs, Robin r0, CD g0, Robin r1, CD g1,
                         Series<C> out, Series<CD> slope) {
-  const BoundarySums<CD> p = triSolve(x, op.up, op.inv, op.N, op.k2, op.weights, rhs).total();
+  const BoundarySums<CD> p = triSolve<BoundarySums<CD>>(x, op.up, op.inv, op.N, op.k2, op.weights, rhs);
   const BoundarySums<double>& e0 = op.homogeneous.parity[0];
   const BoundarySums<double>& e1 = op.homogeneous.parity[1];
   const CD zero{0, 0}, one{1, 0};
@@ -306,6 +308,10 @@ struct ModeGeometry {
 // errors in y'' reach y amplified by ~κ²/4 = (kH)²/16 (measured: 1e-3 relative at kH = 300 with
 // float work arrays, 1e-12 in double). Inputs and outputs stay `real`.
 struct SolveModes {
+  // Latency bound (serial sweeps per thread): 162 registers uncapped fit one 256-thread block per
+  // multiprocessor; capped at 128 for two (ptxas: 72 bytes of spills; a cap for three, 80
+  // registers, spills 656 bytes of loads per thread).
+  static constexpr int minBlocksPerMultiprocessor = 2;
   ModeGeometry g;
   const C* force;  // 3 blocks of coefficients
   C* solution;     // 4 blocks: u, v, w, p coefficients
@@ -317,7 +323,11 @@ struct SolveModes {
   const double* weights;  // boundaryWeights(nz)
   C* correction;          // 8 × modes
 
+  // The modes k ≠ 0 (b = 0 is zero(), the wall constants walls(): separate kernels, so that this
+  // one, the hot loop, is not sized for their registers and stack: 142 registers and a 1.2 kB stack
+  // frame when they shared it).
   SK_HD void operator()(int b) const {
+    if (b == 0) return;
     const int N = g.nz, M = g.modes;
     const std::size_t block = std::size_t(N) * M;
     const Series<C> fx{const_cast<C*>(force) + b, M}, fy{const_cast<C*>(force) + block + b, M},
@@ -326,7 +336,6 @@ struct SolveModes {
         p{solution + 3 * block + b, M};
     const Series<CD> R{rhs + b, M}, S{slope + b, M}, none{nullptr, M};
     const Series<double> up{upper + b, M}, inv{inverse + b, M}, h{responses + b, M};
-    for (int q = 0; q < 8; ++q) correction[q * M + b] = C{};
     if (g.nyquist(b)) {
       for (int n = 0; n < N; ++n) u[n] = v[n] = w[n] = p[n] = C{};
       return;
@@ -336,10 +345,6 @@ struct SolveModes {
     const double k = sqrt(kx * kx + ky * ky), eta = g.eta, norm = g.norm;
     const double dz = 2 / g.H, quarterH2 = g.H * g.H / 4, kappa2 = k * k * quarterH2;
     const ModeOperator op = modeOperator(up, inv, h, N, kappa2, dz, weights);
-    if (b == 0) {
-      zeroMode(op, fx, fy, fz, u, v, w, p, R, S);
-      return;
-    }
     // Pressure (15) with the DtN conditions (17), extended by the jumps of f̂_z at the slab faces:
     // (∂z − k) p(0) = f̂_z(0), (∂z + k) p(H) = f̂_z(H) (see the header; (17) when f̂_z vanishes there).
     const CD fz0 = norm * toDouble(chebyshevBottom(fz.p, M, N));
@@ -363,14 +368,20 @@ struct SolveModes {
              bottom, iy * p0, top, -1.0 * (iy * pH), v, none);
     solveBVP(op, R, [&](int n) { return (quarterH2 / eta) * (S[n] - norm * toDouble(fz[n])); }, bottom,
              (0.5 / eta) * p0, top, (0.5 / eta) * pH, w, none);
-    walls(b, kx, ky, k, u, v, w);
   }
 
-  // Correction constants of mode b ≠ 0 from the DP solution's wall data.
-  SK_HD void walls(int b, double kxd, double kyd, double kd, Series<C> u, Series<C> v, Series<C> w) const {
+  // Correction constants of mode b from the DP solution's wall data (zero for b = 0 and the Nyquist
+  // modes; walls only).
+  SK_HD void walls(int b) const {
     const int N = g.nz, M = g.modes;
     const double dz = 2 / g.H;
-    if (g.geometry == DPGeometry::open) return;
+    for (int q = 0; q < 8; ++q) correction[q * M + b] = C{};
+    if (b == 0 || g.nyquist(b)) return;
+    double kxd, kyd;
+    g.wave(b, kxd, kyd);
+    const double kd = sqrt(kxd * kxd + kyd * kyd);
+    const std::size_t block = std::size_t(N) * M;
+    const Series<C> u{solution + b, M}, v{solution + block + b, M}, w{solution + 2 * block + b, M};
     // Wall data from the truncated DP series (36), (A3) (wall velocities enter k = 0 only).
     const CD u0 = toDouble(chebyshevBottom(u.p, M, N)), v0 = toDouble(chebyshevBottom(v.p, M, N)),
              w0 = toDouble(chebyshevBottom(w.p, M, N));
@@ -417,10 +428,16 @@ struct SolveModes {
   }
 
   // k = 0 for the total solution, (45)–(52), (A11)–(A12).
-  SK_HD void zeroMode(const ModeOperator& op, Series<C> fx, Series<C> fy, Series<C> fz, Series<C> u, Series<C> v,
-                      Series<C> w, Series<C> p, Series<CD> R, Series<CD> S) const {
+  SK_HD void zero() const {
     const int N = g.nz, M = g.modes;
+    const std::size_t block = std::size_t(N) * M;
+    const Series<C> fx{const_cast<C*>(force), M}, fy{const_cast<C*>(force) + block, M},
+        fz{const_cast<C*>(force) + 2 * block, M};
+    const Series<C> u{solution, M}, v{solution + block, M}, w{solution + 2 * block, M}, p{solution + 3 * block, M};
+    const Series<CD> R{rhs, M}, S{slope, M};
     const double halfH = g.H / 2, quarterH2 = g.H * g.H / 4, norm = g.norm;
+    const ModeOperator op = modeOperator(Series<double>{upper, M}, Series<double>{inverse, M},
+                                         Series<double>{responses, M}, N, 0.0, 2 / g.H, weights);
     for (int n = 0; n < N; ++n) {
       w[n] = C{};  // (47)
       R[n] = norm * toDouble(fz[n]);
@@ -456,10 +473,26 @@ struct SolveModes {
   }
 };
 
+struct SolveZeroMode {
+  SolveModes modes;
+  SK_HD void operator()(int) const { modes.zero(); }
+};
+struct WallConstants {
+  SolveModes modes;
+  SK_HD void operator()(int b) const { modes.walls(b); }
+};
+
 // After the inverse Chebyshev transform: adds the analytic corrections (41)–(44) / (A4)–(A6) at
 // node z_j of every mode k ≠ 0.
+// The combination Σ_q x_q (row q of correctionBasis) summed in closed form (most entries of the
+// basis vanish): with A± = z e^{−kz} C0 ∓ z e^{k(z−H)} D0,
+//   û = a_x A− + e^{−kz} C_x + e^{k(z−H)} D_x,  v̂ likewise with a_y, C_y, D_y,
+//   ŵ = A+ / 2η + e^{−kz} C_z + e^{k(z−H)} D_z,  p̂ = e^{−kz} C0 + e^{k(z−H)} D0   ((A4)–(A6)).
+// One thread per node and mode, the node heights from a table (a double cos per thread cost as much
+// as the rest).
 struct AddCorrection {
   ModeGeometry g;
+  const double* nodeZ;
   const C* correction;
   C* solution;
   bool pressure;
@@ -468,25 +501,20 @@ struct AddCorrection {
     if (b == 0 || g.nyquist(b)) return;
     double kx, ky;
     g.wave(b, kx, ky);
-    const double k = sqrt(kx * kx + ky * ky);
-    const double z = chebyshevNode(j, g.nz, g.H);
-    const CorrectionBasis B = correctionBasis(z, kx, ky, k, g.H, g.eta);
-    CD du{0, 0}, dv{0, 0}, dw{0, 0};
-    for (int q = 0; q < 8; ++q) {
-      const CD x = toDouble(correction[q * M + b]);
-      du = du + B.u[q] * x;
-      dv = dv + B.v[q] * x;
-      dw = dw + B.w[q] * x;
-    }
+    const double k = sqrt(kx * kx + ky * ky), z = nodeZ[j];
+    const double eM = exp(-k * z), eP = exp(k * (z - g.H)), zeM = z * eM, zeP = z * eP;
+    const auto x = [&](int q) { return toDouble(correction[q * M + b]); };
+    const CD C0 = x(iC0), D0 = x(iD0);
+    const CD minus = zeM * C0 - zeP * D0, plus = zeM * C0 + zeP * D0;
+    const double s = 1 / (2 * g.eta * k);
+    const CD du = CD{0, -kx * s} * minus + eM * x(iCx) + eP * x(iDx);
+    const CD dv = CD{0, -ky * s} * minus + eM * x(iCy) + eP * x(iDy);
+    const CD dw = (0.5 / g.eta) * plus + eM * x(iCz) + eP * x(iDz);
     const std::size_t block = std::size_t(g.nz) * M;
     solution[i] = solution[i] + toReal(du);
     solution[block + i] = solution[block + i] + toReal(dv);
     solution[2 * block + i] = solution[2 * block + i] + toReal(dw);
-    if (pressure) {  // (A4): p̂ = C0 e^{−kz} + D0 e^{k(z−H)}
-      const CD dp = exp(-k * z) * toDouble(correction[iC0 * M + b]) +
-                    exp(k * (z - g.H)) * toDouble(correction[iD0 * M + b]);
-      solution[3 * block + i] = solution[3 * block + i] + toReal(dp);
-    }
+    if (pressure) solution[3 * block + i] = solution[3 * block + i] + toReal(eM * C0 + eP * D0);
   }
 };
 
@@ -538,6 +566,9 @@ DoublyPeriodicStokesSolver::DoublyPeriodicStokesSolver(const Parameters& paramet
   inverseDiagonal_.resize(block);
   responses_.resize(block);
   boundaryWeights_.copyFromHost(boundaryWeights(nz));
+  std::vector<double> heights(nz);
+  for (int j = 0; j < nz; ++j) heights[j] = chebyshevNode(j, nz, parameters.H);
+  nodeHeights_.copyFromHost(heights);
 }
 DoublyPeriodicStokesSolver::~DoublyPeriodicStokesSolver() = default;
 DoublyPeriodicStokesSolver::DoublyPeriodicStokesSolver(DoublyPeriodicStokesSolver&&) noexcept = default;
@@ -552,14 +583,16 @@ void DoublyPeriodicStokesSolver::solve(const real* force, real* velocity, real* 
   const ModeGeometry g{P.nx, P.ny, P.nz, modes_, double(P.Lx), double(P.Ly), double(P.H), double(P.viscosity),
                        P.geometry, double(P.slipBottom), double(P.slipTop), P.bottomWallVelocity,
                        P.topWallVelocity, 1.0 / (double(P.nx) * P.ny)};
-  parallelFor(modes_,
-              SolveModes{g, force_.data(), solution_.data(), rhs_.data(), slope_.data(), upper_.data(),
-                         inverseDiagonal_.data(), responses_.data(), boundaryWeights_.data(), correction_.data()},
-              *stream_);
+  const SolveModes modes{g, force_.data(), solution_.data(), rhs_.data(), slope_.data(), upper_.data(),
+                         inverseDiagonal_.data(), responses_.data(), boundaryWeights_.data(), correction_.data()};
+  parallelFor(modes_, modes, *stream_);
+  parallelFor(1, SolveZeroMode{modes}, *stream_);
+  if (P.geometry != DPGeometry::open) parallelFor(modes_, WallConstants{modes}, *stream_);
   const bool withPressure = pressure != nullptr;
   chebyshev_->inverse(solution_.data(), solution_.data(), withPressure ? 4 : 3);
   if (P.geometry != DPGeometry::open)
-    parallelFor(int(block), AddCorrection{g, correction_.data(), solution_.data(), withPressure}, *stream_);
+    parallelFor(int(block), AddCorrection{g, nodeHeights_.data(), correction_.data(), solution_.data(), withPressure},
+                *stream_);
   for (int c = 0; c < 3; ++c) inverse_->inverse(solution_.data() + c * block, velocity + c * n);
   if (withPressure) inverse_->inverse(solution_.data() + 3 * block, pressure);
 }

@@ -125,6 +125,7 @@ class DoublyPeriodicStokesSolver {
   DeviceBuffer<Complex<double>> rhs_, slope_;        // per-mode BVP work (double, see the .cu)
   DeviceBuffer<double> upper_, inverseDiagonal_, responses_;  // tridiagonal factors, homogeneous responses
   DeviceBuffer<double> boundaryWeights_;                      // end values of the integrated series (4 nz)
+  DeviceBuffer<double> nodeHeights_;                          // z_k of the nz nodes
 };
 
 }  // namespace stokesian
