@@ -40,7 +40,9 @@
 // time_wave_s to the two wave terms over N = 4e5 … 4e6, φ = 0.01, 0.1, 0.4, tolerances 1e-3 and
 // 1e-4, 17 runs within 25%):
 //   CUDA, H100 (float): 7.6 ps per pair, 4.3 ps per grid point·log₂, 20.9 ps per particle·support
-//     point, so gridCost = 0.57 and spreadCost = 2.8;
+//     point, so gridCost = 0.57 and spreadCost = 2.8 (fitted with the block-per-particle spreading;
+//     the tiled S and warp J of utils/Spreading.h since cut the spreading time to about 0.55x, which
+//     leaves the choice unchanged, see below, and was not refitted);
 //   CPU (2 OpenMP threads, float): the earlier operation-count estimates gridCost = spreadCost = 0.5
 //     predict the real : wave time ratio to within 1.0-1.5 (N = 4e4, 1e5; φ = 0.1, 0.4), and stay.
 // The spreading term does not depend on ξ at a fixed support (P follows from the tolerance alone),

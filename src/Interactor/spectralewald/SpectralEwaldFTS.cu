@@ -748,8 +748,23 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
   // The matrix this object already holds (a new choice after N or the box changed) is reused, so
   // its bytes count as available.
   const double held = double(blocks_.size() + pressureBlocks_.size()) * sizeof(real) +
-                      double(column_.size() + blockRow_.size()) * sizeof(int);
-  const double budget = p.maxMatrixBytes > 0 ? p.maxMatrixBytes : 0.4 * (double(memory::bytesAvailable()) + held);
+                      double(column_.size() + blockRow_.size()) * sizeof(int) +
+                      double(grid_.size()) * sizeof(real) + double(spectrum_.size()) * sizeof(Complex<real>);
+  const double available = double(memory::bytesAvailable()) + held;
+  // The wave-space part's memory at grid M (setConfiguration): the real grids and spectra of every
+  // slot, the C2R input copy and, as an estimate, one transform's spectrum of cuFFT work area per
+  // plan; grids of planOneByOne points and more run their plans one transform per execution.
+  const int slots = gridSlots(), plans = p.pressure ? 4 : 2;
+  auto gridBytes = [&](int M) {
+    const double points = double(M) * M * M, spectrum = 2.0 * (M / 2 + 1) * M * M;
+    const bool oneByOne = points >= planOneByOne;
+    return sizeof(real) * (slots * (points + spectrum) + (oneByOne ? 1 : inverseBatch() + 1) * spectrum +
+                           plans * (oneByOne ? 1 : slots) * spectrum);
+  };
+  // The matrix gets what is left of 80% of the memory available (free, plus what this object holds
+  // and a new choice reuses) after the grid of the same candidate; an explicit maxMatrixBytes
+  // replaces that.
+  auto budgetAt = [&](int M) { return p.maxMatrixBytes > 0 ? p.maxMatrixBytes : 0.8 * available - gridBytes(M); };
   // Largest r_c the image loop accepts (K_d ≤ maxImageRange along every axis).
   const double rcImageLimit = (maxImageRange + 0.5 - 1e-6) * std::min({spacing[0], spacing[1], spacing[2]});
   if (p.xi > 0 && p.rCut > 0) {
@@ -769,30 +784,36 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
     const double rcList = 0.999 * (halfWidth - skin);
     const double rcMax = std::min(std::max(rcList, s / xiFloor), rcImageLimit);
     const double rcMin = std::min(std::max(2 * aMax, s * aMax), rcMax);
-    require(matrixBytes(rcMin) <= budget, "SpectralEwaldFTS: the real-space matrix needs about ", matrixBytes(rcMin),
-            " bytes at the smallest cutoff r_c = ", rcMin, " (xi a_max = ", s / rcMin * aMax, ") for ", n,
-            " spheres at tolerance ", eps, ", more than the budget of ", budget,
-            " bytes (Parameters::maxMatrixBytes; default 40% of the free memory): fewer spheres or a looser tolerance");
+    // Candidates whose matrix fits the budget left by their grid (the matrix grows with r_c, the
+    // grid shrinks: the feasible r_c form an interval).
     bool found = false;
     const int candidates = 48;
     for (int k = 0; k < candidates; ++k) {
       const double rc = rcMin * std::pow(rcMax / rcMin, double(k) / (candidates - 1));
-      if (matrixBytes(rc) > budget) break;  // r_c ascends: larger ones need more
       Chosen trial = c;
       trial.rCut = rc, trial.xi = s / rc;
       const int M = gridFor(trial.xi);
+      if (matrixBytes(rc) > budgetAt(M)) continue;
       cost(rc, M, trial);
       if (!found || trial.costReal + trial.costWave < c.costReal + c.costWave) c = trial;
       found = true;
     }
+    const int gridAtMin = gridFor(s / rcMin);
+    require(found, "SpectralEwaldFTS: the real-space matrix needs about ", matrixBytes(rcMin),
+            " bytes at the smallest cutoff r_c = ", rcMin, " (xi a_max = ", s / rcMin * aMax, ") for ", n,
+            " spheres at tolerance ", eps, ", more than the budget of ", budgetAt(gridAtMin), " bytes (",
+            "Parameters::maxMatrixBytes; default 80% of the available memory less the grid's ", gridBytes(gridAtMin),
+            " bytes), and no larger r_c fits either: fewer spheres or a looser tolerance");
   }
   for (int d = 0; d < 3; ++d)
     require(imageRange(c.rCut, d) <= maxImageRange, "SpectralEwaldFTS: real-space cutoff r_c = ", c.rCut,
             " needs lattice images up to ", imageRange(c.rCut, d), " box lengths away along ", "xyz"[d], " in ",
             box.describe(), " (at most ", maxImageRange, "; raise xi or enlarge the box)");
-  require(matrixBytes(c.rCut) <= budget, "SpectralEwaldFTS: the real-space matrix needs about ", matrixBytes(c.rCut),
-          " bytes at r_c = ", c.rCut, " for ", n, " spheres, more than the budget of ", budget,
-          " bytes (Parameters::maxMatrixBytes; default 40% of the free memory): raise xi or lower r_c");
+  const int chosenGrid = gridFor(c.xi);
+  require(matrixBytes(c.rCut) <= budgetAt(chosenGrid), "SpectralEwaldFTS: the real-space matrix needs about ",
+          matrixBytes(c.rCut), " bytes at r_c = ", c.rCut, " for ", n, " spheres, more than the budget of ",
+          budgetAt(chosenGrid), " bytes (Parameters::maxMatrixBytes; default 80% of the available memory less the grid's ",
+          gridBytes(chosenGrid), " bytes): raise xi or lower r_c");
   c.imageSum = imageSum(c.rCut);
   for (int d = 0; d < 3; ++d) c.imageRange[d] = c.imageSum ? imageRange(c.rCut, d) : 0;
   c.skin = c.imageSum ? 0.0 : skin;  // the image path builds no neighbour list
@@ -804,6 +825,9 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
   cost(c.rCut, c.grid, c);
   return c;
 }
+
+int SpectralEwaldFTS::inverseBatch() const { return parameters_.faxen == Faxen::hybrid ? 6 : 3; }
+int SpectralEwaldFTS::gridSlots() const { return std::max(6, inverseBatch() + (parameters_.pressure ? 1 : 0)); }
 
 void SpectralEwaldFTS::setConfiguration(ParticleData& particles, const Box& box, double viscosity) {
   require(box.isPeriodic(0) && box.isPeriodic(1) && box.isPeriodic(2),
@@ -824,16 +848,14 @@ void SpectralEwaldFTS::setConfiguration(ParticleData& particles, const Box& box,
     // Pressure option: one more forward (the pressure moments) and one more inverse (the pressure
     // row), in plans of their own, so that the FTS products the SD solver iterates on keep the
     // 3 + 6 (hybrid) transforms; both plan pairs share the buffers (the FTS slots come first).
-    const int inverseBatch = parameters_.faxen == Faxen::hybrid ? 6 : 3;
-    const int slots = std::max(6, inverseBatch + (parameters_.pressure ? 1 : 0));
+    const int inverseBatch = this->inverseBatch(), slots = gridSlots();
     grid_.resize(std::size_t(slots) * M * M * M);
     spectrum_.resize(std::size_t(slots) * nxh * M * M);
-    // Grids of 256³ points and more fill the GPU one transform at a time: their plans run one per
-    // execution, so that cuFFT's work area and the C2R input copy stay one grid's size (at N = 10⁶,
-    // M = 810, the batched plans' extra memory alone would exceed the budget left for the matrix).
+    // Large grids run their plans one transform per execution (planOneByOne; at N = 10⁶, M = 810,
+    // the batched plans' extra memory alone would exceed what is left for the matrix).
     const auto plan = [&](FFTKind kind, int batch) {
       FFTDescription d{kind, {M, M, M}, batch};
-      d.maxBatchPerExecution = double(M) * M * M >= double(1 << 24) ? 1 : 0;
+      d.maxBatchPerExecution = double(M) * M * M >= planOneByOne ? 1 : 0;
       return std::make_unique<FFTPlan<real>>(d, stream);
     };
     forwardPlan_ = plan(FFTKind::R2C, 3);

@@ -105,10 +105,10 @@
 // Memory: the real-space matrix holds ~N (1 + n (4π/3) r_c³) blocks of 121 reals (484 bytes in
 // float), which at φ = 0.1, ε = 1e-3 and the r_c ≈ 20 a₁ of the cost model is ~8 GB for N = 3·10⁴.
 // The automatic r_c is therefore the cheapest candidate whose estimated matrix fits
-// Parameters::maxMatrixBytes (default 40% of the memory free at the choice, plus the matrix this
-// object already holds, which a new choice reuses); where not even r_min
-// fits, and for explicit ξ or r_c beyond it, setConfiguration throws InvalidArgument naming the
-// bytes needed and the budget.
+// Parameters::maxMatrixBytes (default: 80% of the memory available at the choice — free, plus the
+// matrix and grids this object already holds, which a new choice reuses — less the estimated
+// memory of that candidate's grids and FFT plans); where no candidate fits, and for explicit ξ or
+// r_c beyond it, setConfiguration throws InvalidArgument naming the bytes needed and the budget.
 // The choice is logged (info) and returned by chosen().
 //
 // ---- Pressure moment (Parameters::pressure, default off; SEASD Sec. 2.3) -------------------------
@@ -174,8 +174,8 @@ class SpectralEwaldFTS : public GrandMobility {
                               // beyond half the box selects the image sum (see the top)
     Faxen faxen = Faxen::hybrid;
     bool pressure = false;    // the compressible pressure moment (see the top): applyWithPressure
-    double maxMatrixBytes = 0;  // memory budget of the real-space matrix; 0: 40% of the memory free
-                                // when the parameters are chosen (memory::bytesAvailable; see the top)
+    double maxMatrixBytes = 0;  // memory budget of the real-space matrix; 0: 80% of the memory available
+                                // less the grid's when the parameters are chosen (see the top)
   };
   struct Chosen {
     double xi = 0, rCut = 0, kCut = 0, skin = 0;  // skin 0 on the image-sum path (no neighbour list)
@@ -196,6 +196,10 @@ class SpectralEwaldFTS : public GrandMobility {
   static constexpr double costImageCheck = 0.05;
   // Largest image index K_d of the direct image loop (r_c up to ~8 face spacings).
   static constexpr int maxImageRange = 8;
+  // Grids of this many points (256³) and more fill the GPU one transform at a time: their FFT plans
+  // run one transform per execution (FFTDescription::maxBatchPerExecution), so that cuFFT's work
+  // area and the C2R input copy stay one grid's size.
+  static constexpr double planOneByOne = 256.0 * 256 * 256;
 
   explicit SpectralEwaldFTS(const Parameters& parameters);
   SpectralEwaldFTS() : SpectralEwaldFTS(Parameters{}) {}
@@ -255,6 +259,10 @@ class SpectralEwaldFTS : public GrandMobility {
   // The rules at the top, for a box, N spheres with largest radius aMax (throws InvalidArgument
   // naming the value when the explicit ones are inconsistent or nothing fits).
   Chosen chooseParameters(const Box& box, int n, double aMax) const;
+  // Transforms of the FTS inverse (3 + 6 with the hybrid Faxén terms: 6) and the grid slots the
+  // buffers hold (the pressure option's extra transform included).
+  int inverseBatch() const;
+  int gridSlots() const;
   // Smallest even 2^a 3^b 5^c 7^d ≥ n.
   static int fftFriendlyEvenSize(int n);
 
