@@ -6,12 +6,11 @@
 # The stages let scarce GPU time be split over calls to one warm machine: the build folder
 # ($STOKESIAN_GPU_BUILD, default build-gpu) is reused when it is already there.
 #   tests:      configure, build, ctest
-#   benchmarks: benchmark_se_fts (issue #5), _seasd (issue #7: SEASD and SEASD-nf, 10 timed steps
-#               per size), _dpstokes (slit; wall with torques at N >= 4e5), _pse (issue #3 default
-#               table), _lubrication, _bd, _pair_forces
-#   sweeps:     the PSE volume-fraction sweep of issue #3, the bottom-wall DP-FCM table, the
-#               microroller example at 2^20 particles (issue #4), the PSE tolerance and splitting
-#               sweeps and a SEASD shear run (issue #7)
+#   benchmarks: the large-N rows the open issues need: benchmark_se_fts 1e5-1e6 (#5),
+#               _dpstokes at w = 4, w = 6 and the slit (#4), _pse at 1e6-4e6 (#3)
+#   sweeps:     the full tables (SE from 1e3 with errors, SEASD, PSE at φ = 0.1, 0.4, 0.01),
+#               lubrication, BD, pair forces, the microroller example at 2^20 particles (#4), the
+#               PSE tolerance and splitting sweeps and a SEASD shear run (#7)
 set -uo pipefail
 out=${1:-gpu-results}
 stage=${2:-all}
@@ -25,31 +24,38 @@ cmake -S . -B "$build" -G Ninja -DSTOKESIAN_BACKEND=cuda -DCMAKE_CUDA_ARCHITECTU
 build=$(cd "$build" && pwd)
 cmake --build "$build" --parallel > "$out/build.log" 2>&1 || { grep -B2 -A8 error "$out/build.log" | head -60; exit 1; }
 if [ "$stage" = all ] || [ "$stage" = tests ]; then
-  ctest --test-dir "$build" --output-on-failure --parallel 8 --timeout 120 > "$out/ctest.log" 2>&1
+  ctest --test-dir "$build" --output-on-failure --parallel 12 --timeout 400 > "$out/ctest.log" 2>&1
   grep -E "tests passed|tests failed|Failed|\*\*\*" "$out/ctest.log" | tail -30
 fi
 # Every JSON line goes to one file per stage (the device tool returns at most 8 files). Each
 # benchmark has a time cap, so that one slow case cannot eat the whole device session.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  # Caps sum to ~560 s, inside one 600 s device call; ordered by what the open issues lack most
-  # (#5 SE table to 1e6, #7 SEASD table to 1e4+, #4 DP-FCM slit and w = 6 at 1e6, #3 PSE after the
-  # H100 calibration, then #6, #2 and the pair forces, measured once already), so a call cut short
-  # by the device budget still brings the first ones back.
-  [ -x "$build/examples/benchmark_se_fts" ] && timeout 150 "$build/examples/benchmark_se_fts" --max-n 1000000 --reps 3 \
-    --max-reference-n 10000 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
-  [ -x "$build/examples/benchmark_seasd" ] && timeout 120 "$build/examples/benchmark_seasd" --steps 10 --max-seconds 40 \
-    --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
-  for args in "--geometry slit:60" "--geometry bottom_wall --kernel forces_torques --min-n 400000:60"; do
+  # Caps sum to ~420 s; ordered by what the open issues lack (#5 the SE table from 1e5 to 1e6, #4
+  # the DP-FCM tables at w = 4, w = 6 and the slit to 1e6, #3 the PSE goals at 1e6-4e6 after the
+  # spreading rework), so a call cut short still brings the first ones back. The small-N rows and
+  # the other benchmarks (SEASD, lubrication, BD, pair forces) are the sweeps stage's.
+  [ -x "$build/examples/benchmark_se_fts" ] && timeout 180 "$build/examples/benchmark_se_fts" --min-n 100000 \
+    --max-n 1000000 --reps 2 --max-reference-n 0 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
+  for args in "--geometry bottom_wall --kernel forces --min-n 100000:50" \
+              "--geometry bottom_wall --kernel forces_torques --min-n 400000:50" "--geometry slit --min-n 100000:60"; do
     timeout "${args##*:}" "$build/examples/benchmark_dpstokes" ${args%:*} 2>/dev/null | tee -a "$out/benchmarks.json"
   done
-  for b in benchmark_pse:90 benchmark_lubrication:40 benchmark_bd:20 benchmark_pair_forces:10; do
-    [ -x "$build/examples/${b%%:*}" ] && timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/benchmarks.json"
+  for args in "--phi 0.4 --min-n 1000000 --max-n 1000000:20" "--phi 0.01 --min-n 1000000 --max-n 1000000:20" \
+              "--phi 0.1 --min-n 1000000 --max-n 4000000:40"; do
+    timeout "${args##*:}" "$build/examples/benchmark_pse" ${args%:*} --max-reference-n 0 2>/dev/null | tee -a "$out/benchmarks.json"
   done
 fi
 pse=$build/examples/benchmark_pse
 if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
-  # Ordered as the benchmarks: the PSE table at φ = 0.01 and 0.4 (#3), the microrollers at 2^20 (#4),
-  # then the PSE tolerance and splitting sweeps and a SEASD shear run.
+  # The full tables and the other benchmarks first (SE from 1e3, SEASD, PSE at the three φ with
+  # errors, DP-FCM bottom wall, lubrication, BD, pair forces), then the microrollers at 2^20 (#4),
+  # the PSE tolerance and splitting sweeps and a SEASD shear run.
+  timeout 150 "$build/examples/benchmark_se_fts" --max-n 30000 --reps 3 --max-reference-n 10000 --log-level warning \
+    2>/dev/null | tee -a "$out/sweeps.json"
+  timeout 120 "$build/examples/benchmark_seasd" --steps 10 --max-seconds 40 --log-level warning 2>/dev/null | tee -a "$out/sweeps.json"
+  for b in benchmark_pse:90 benchmark_lubrication:40 benchmark_bd:20 benchmark_pair_forces:10; do
+    timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/sweeps.json"
+  done
   for phi in 0.4 0.01; do timeout 100 "$pse" --phi "$phi" 2>/dev/null | tee -a "$out/sweeps.json"; done
   timeout 100 "$build/examples/benchmark_dpstokes" --geometry bottom_wall 2>/dev/null | tee -a "$out/sweeps.json"
   # The microroller example at 2^20 particles, a few steps (issue #4: "at up to 10^6 particles").
