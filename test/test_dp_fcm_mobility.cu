@@ -769,6 +769,101 @@ TEST(ChebyshevSpreading, RotationInterpolationIsTheAdjointOfTorqueSpreading) {
   }
 }
 
+// The warp-per-particle path (CUDA's default) against the portable thread-per-particle loop, all
+// four operators, bottom wall and slit, w = 6 and 4, and a fine slit grid where windows near the
+// walls span more than 32 planes (the warp path's chunks of 32). On the CPU both run the portable
+// loop: there only the dispatch is checked. 301 particles (not a multiple of a block's 8 warps), a
+// third within α of each wall (clipped windows, active images), one on each wall (φ^W = 0: nothing
+// spread), one on a node, one on the periodic edges, x, y over three periods (wrapped windows).
+TEST(ChebyshevSpreading, TunedMatchesPortable) {
+  struct Case {
+    int m, nx, ny, nz;
+    bool top;
+    const char* name;
+  };
+  const Case cases[] = {{6, 30, 28, 25, false, "bottom wall, w = 6"}, {6, 30, 28, 25, true, "slit, w = 6"},
+                        {4, 24, 20, 19, false, "bottom wall, w = 4"}, {4, 24, 20, 19, true, "slit, w = 4"},
+                        {6, 24, 20, 81, true, "slit, w = 6, more than 32 planes"}};
+  const real L = 10, z0 = -1, H = 6;
+  const double tol = inDouble ? 1e-12 : 1e-5;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    HostGrid hg(c.nx, c.ny, c.nz, L, z0, H, true, c.top);
+    const real hx = hg.g.hx(), hy = hg.g.hy();
+    const auto es = [&](double betaPerPoint) {
+      return TensorKernel<ESKernel>{ESKernel(c.m, real(betaPerPoint * c.m), hx),
+                                    ESKernel(c.m, real(betaPerPoint * c.m), hy),
+                                    ESKernel(c.m, real(betaPerPoint * c.m), hx)};
+    };
+    const TensorKernel<ESKernel> k = es(1.9);
+    const DipoleKernel D = DipoleKernel::of(es(2.216));
+    const double alpha = k.z.halfWidth();
+    std::mt19937 gen(71 + c.m + c.nz + c.top);
+    std::uniform_real_distribution<double> ux(-L, 2 * L), uf(-1, 1), unit(0, 1);
+    const int n = 301;
+    std::vector<Real3> r, F, T;
+    int widest = 0;
+    for (int i = 0; i < n; ++i) {
+      double x = ux(gen), y = ux(gen), z;
+      if (i % 3 == 0) z = z0 + alpha * unit(gen);
+      else if (i % 3 == 1 && c.top) z = z0 + H - alpha * unit(gen);
+      else z = z0 + H * unit(gen);
+      if (i == 0) z = z0;
+      if (i == 1) z = z0 + H;  // the slit's top wall; the open top of the grid otherwise
+      if (i == 2) z = z0 + alpha;
+      if (i == 3) x = y = 0;
+      if (i == 4) {
+        x = L;
+        y = 2 * double(hg.g.Ly);
+      }
+      r.push_back({real(x), real(y), real(z)});
+      F.push_back({real(uf(gen)), real(uf(gen)), real(uf(gen))});
+      T.push_back({real(uf(gen)), real(uf(gen)), real(uf(gen))});
+      const detail::ChebyshevWindow w = detail::chebyshevWindow(hg.g, c.m, c.m, real(alpha), r.back());
+      widest = std::max(widest, w.kLast - w.kFirst + 1);
+    }
+    if (c.nz > 32) EXPECT_GT(widest, 32) << "no window exercises the chunks of 32 planes";
+    const std::size_t G = 3 * std::size_t(hg.g.points());
+    std::vector<real> field(G);
+    for (real& v : field) v = real(uf(gen));
+    DeviceBuffer<Real3> dr(r), dF(F), dT(T), dU(n);
+    DeviceBuffer<real> grid(G), dField(field);
+    // max |a − b| / max |a| over the components.
+    const auto relativeDifference = [](const auto& a, const auto& b) {
+      double diff = 0, largest = 0;
+      for (std::size_t q = 0; q < a.size(); ++q) {
+        diff = std::max(diff, std::fabs(double(a[q]) - double(b[q])));
+        largest = std::max(largest, std::fabs(double(a[q])));
+      }
+      return diff / largest;
+    };
+    const auto components = [](const std::vector<Real3>& v) {
+      std::vector<real> out;
+      for (const Real3& x : v) out.insert(out.end(), {x.x, x.y, x.z});
+      return out;
+    };
+    const auto spreadWith = [&](SpreadingAlgorithm algorithm, bool torques) {
+      grid.fillZero();
+      if (torques) spreadTorquesChebyshev(hg.g, D, dr.data(), dT.data(), n, grid.data(), {}, algorithm);
+      else spreadChebyshev(hg.g, k, dr.data(), dF.data(), n, grid.data(), {}, algorithm);
+      return grid.toHost();
+    };
+    const auto interpolateWith = [&](SpreadingAlgorithm algorithm, bool rotation) {
+      if (rotation) interpolateRotationChebyshev(hg.g, D, dField.data(), dr.data(), n, dU.data(), {}, algorithm);
+      else interpolateChebyshev(hg.g, k, dField.data(), dr.data(), n, dU.data(), {}, algorithm);
+      return components(dU.toHost());
+    };
+    for (bool dipole : {false, true}) {
+      const char* s = dipole ? "S_tau" : "S";
+      const char* j = dipole ? "J_Omega" : "J";
+      EXPECT_LE(relativeDifference(spreadWith(SpreadingAlgorithm::portable, dipole),
+                                   spreadWith(SpreadingAlgorithm::tuned, dipole)), tol) << s;
+      EXPECT_LE(relativeDifference(interpolateWith(SpreadingAlgorithm::portable, dipole),
+                                   interpolateWith(SpreadingAlgorithm::tuned, dipole)), tol) << j;
+    }
+  }
+}
+
 // One particle: the 6 × 6 self block from unit forces and torques.
 struct SelfBlock {
   double tt[3][3], tr[3][3], rt[3][3], rr[3][3];  // [velocity component][force/torque component]

@@ -48,10 +48,27 @@
 // exactly ((G × τ)·u = τ·(u × G)): J_Ω = S_τᵀ W, so the mobility [U; Ω] = [J; J_Ω] L [S, S_τ] is
 // symmetric wherever L is self-adjoint, as for the monopole.
 //
-// One thread per particle over its whole support (parallelFor; spreading by atomicAddTo). The
-// number of z nodes in a window is not bounded a priori (it grows near the walls), so the z
-// weights are computed plane by plane, not stored.
+// Two paths, visiting the same support with the same weights (detail::chebyshevWindow, imagedZ,
+// the same skip rule), so that they agree up to the order of floating-point additions (atomics make
+// spreading's order non-deterministic on both backends anyway):
+//  * portable (the CPU, and SpreadingAlgorithm::portable on CUDA; the reference): one thread per
+//    particle over its whole support (parallelFor; spreading by atomicAddTo). The number of z nodes
+//    in a window is not bounded a priori (it grows near the walls), so the z weights are computed
+//    plane by plane, not stored.
+//  * warp per particle (CUDA: automatic, tuned and tiled; there is no tiled variant here), the
+//    scheme of the tuned path of utils/Spreading.h: lane a holds the x factor(s) and wrapped column
+//    of window column a, lane b those of row b, lane l those of plane kFirst + 32c + l of the c-th
+//    chunk of 32 planes (a window may have more than 32 planes for large nz); the warp splits each
+//    chunk's Px Py K points x fastest, so that neighbouring lanes touch neighbouring nodes
+//    (coalesced atomics and loads), fetching the factors by shuffles, and interpolation reduces
+//    the lanes' partial sums by shuffles. Why: a thread per particle sends the 32 atomics (or
+//    loads) of a warp's step to 32 different cache lines and idles lanes while the warp's longest
+//    window (near a wall) finishes. At 10⁶ particles the four portable operators took about 90 ms
+//    of a 196 ms mobility product (w = 6, grid 4802² × 19, H100), and at w = 4 S took 3.8 ms and
+//    J 1.0 ms (H200); on the uniform grid the same change took J from 2.39 to 0.95 ms
+//    (Spreading.h). The warp path's own timing here is still to be measured.
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 #include "utils/Atomic.h"
@@ -60,6 +77,10 @@
 #include "utils/Launch.h"
 #include "utils/Spreading.h"
 #include "utils/Vector.h"
+
+#if STOKESIAN_BACKEND_CUDA
+#include "utils/CudaCheck.h"
+#endif
 
 namespace stokesian {
 
@@ -164,32 +185,37 @@ namespace detail {
 // The x, y window of a particle at r (the P nodes nearest it, periodic) and its z window (the
 // nodes with |z_k − r_z| < α, widened by one node each side against rounding in nodeIndex; the
 // weights are computed from the actual distance, 0 outside the support). The one definition of
-// the support that the monopole (S, J) and dipole (S_τ, J_Ω) operators share.
+// the support that the monopole (S, J) and dipole (S_τ, J_Ω) operators and both paths share:
+// column a and row b of the window by the accessors below.
 struct ChebyshevWindow {
   int Px, Py, kFirst, kLast;
-  real dx[maxKernelSupport], dy[maxKernelSupport];  // node − particle distances
-  int col[maxKernelSupport], row[maxKernelSupport];  // wrapped column, row offset
+  int i0, j0, nx, ny;  // first column and row (not wrapped), grid size
+  real ux, uy, hx, hy;  // particle in grid units, wrapped into [0, nx) × [0, ny); spacings
+  SK_HD real dx(int a) const { return hx * (real(i0 + a) - ux); }  // node − particle distances
+  SK_HD real dy(int b) const { return hy * (real(j0 + b) - uy); }
+  SK_HD int column(int a) const { return Grid::wrap(i0 + a, nx); }
+  SK_HD int rowOffset(int b) const { return Grid::wrap(j0 + b, ny) * nx; }
 };
-SK_INLINE void chebyshevWindow(const ChebyshevGrid& g, int Px, int Py, real alpha, Real3 r, ChebyshevWindow& w) {
-  const real hx = g.hx(), hy = g.hy();
-  real ux = r.x / hx, uy = r.y / hy;
+SK_INLINE ChebyshevWindow chebyshevWindow(const ChebyshevGrid& g, int Px, int Py, real alpha, Real3 r) {
+  ChebyshevWindow w;
+  w.hx = g.hx();
+  w.hy = g.hy();
+  w.nx = g.nx;
+  w.ny = g.ny;
+  real ux = r.x / w.hx, uy = r.y / w.hy;
   ux -= real(g.nx) * floor(ux / real(g.nx));
   uy -= real(g.ny) * floor(uy / real(g.ny));
-  const int i0 = firstNode(ux, Px), j0 = firstNode(uy, Py);
+  w.ux = ux;
+  w.uy = uy;
+  w.i0 = firstNode(ux, Px);
+  w.j0 = firstNode(uy, Py);
   w.Px = Px;
   w.Py = Py;
-  for (int a = 0; a < Px; ++a) {
-    w.dx[a] = hx * (real(i0 + a) - ux);
-    w.col[a] = Grid::wrap(i0 + a, g.nx);
-  }
-  for (int b = 0; b < Py; ++b) {
-    w.dy[b] = hy * (real(j0 + b) - uy);
-    w.row[b] = Grid::wrap(j0 + b, g.ny) * g.nx;
-  }
-  int kFirst = int(floor(g.nodeIndex(r.z + alpha))) - 1;
-  int kLast = int(ceil(g.nodeIndex(r.z - alpha))) + 1;
+  const int kFirst = int(floor(g.nodeIndex(r.z + alpha))) - 1;
+  const int kLast = int(ceil(g.nodeIndex(r.z - alpha))) + 1;
   w.kFirst = kFirst < 0 ? 0 : kFirst;
   w.kLast = kLast > g.nz - 1 ? g.nz - 1 : kLast;
+  return w;
 }
 // φ^W_z(z_k, r_z) = f(z − r_z) − [bottom] f(z − r_im) − [top] f(z − r_im,top) for f = φ or f = φ'
 // (the exact z derivative of φ^W: the image terms of (9) keep their sign under ∂_z, header).
@@ -205,18 +231,24 @@ SK_INLINE real imagedZ(const ChebyshevGrid& g, const F& f, real z, real rz) {
 template <class Visit>
 SK_INLINE void forEachChebyshevSupportNode(const ChebyshevGrid& g, const TensorKernel<ESKernel>& kernel, Real3 r,
                                            Visit&& visit) {
-  ChebyshevWindow win;
-  chebyshevWindow(g, kernel.x.support(), kernel.y.support(), kernel.z.halfWidth(), r, win);
+  const ChebyshevWindow win = chebyshevWindow(g, kernel.x.support(), kernel.y.support(), kernel.z.halfWidth(), r);
   real wx[maxKernelSupport], wy[maxKernelSupport];
-  for (int a = 0; a < win.Px; ++a) wx[a] = kernel.x(win.dx[a]);
-  for (int b = 0; b < win.Py; ++b) wy[b] = kernel.y(win.dy[b]);
+  int col[maxKernelSupport], row[maxKernelSupport];
+  for (int a = 0; a < win.Px; ++a) {
+    wx[a] = kernel.x(win.dx(a));
+    col[a] = win.column(a);
+  }
+  for (int b = 0; b < win.Py; ++b) {
+    wy[b] = kernel.y(win.dy(b));
+    row[b] = win.rowOffset(b);
+  }
   for (int k = win.kFirst; k <= win.kLast; ++k) {
     const real wz = imagedZ(g, kernel.z, g.nodeZ[k], r.z);
     if (wz == 0) continue;
     const int plane = k * g.nx * g.ny;
     for (int b = 0; b < win.Py; ++b) {
       const real wyz = wz * wy[b];
-      for (int a = 0; a < win.Px; ++a) visit(plane + win.row[b] + win.col[a], wyz * wx[a], k);
+      for (int a = 0; a < win.Px; ++a) visit(plane + row[b] + col[a], wyz * wx[a], k);
     }
   }
 }
@@ -225,16 +257,19 @@ SK_INLINE void forEachChebyshevSupportNode(const ChebyshevGrid& g, const TensorK
 // (φ'_x φ_y φ^W_z, φ_x φ'_y φ^W_z, φ_x φ_y ∂_z φ^W_z): visit(node, G, k).
 template <class Visit>
 SK_INLINE void forEachChebyshevDipoleNode(const ChebyshevGrid& g, const DipoleKernel& kernel, Real3 r, Visit&& visit) {
-  ChebyshevWindow win;
-  chebyshevWindow(g, kernel.phi.x.support(), kernel.phi.y.support(), kernel.phi.z.halfWidth(), r, win);
+  const ChebyshevWindow win =
+      chebyshevWindow(g, kernel.phi.x.support(), kernel.phi.y.support(), kernel.phi.z.halfWidth(), r);
   real wx[maxKernelSupport], wy[maxKernelSupport], dx[maxKernelSupport], dy[maxKernelSupport];
+  int col[maxKernelSupport], row[maxKernelSupport];
   for (int a = 0; a < win.Px; ++a) {
-    wx[a] = kernel.phi.x(win.dx[a]);
-    dx[a] = kernel.dx(win.dx[a]);
+    wx[a] = kernel.phi.x(win.dx(a));
+    dx[a] = kernel.dx(win.dx(a));
+    col[a] = win.column(a);
   }
   for (int b = 0; b < win.Py; ++b) {
-    wy[b] = kernel.phi.y(win.dy[b]);
-    dy[b] = kernel.dy(win.dy[b]);
+    wy[b] = kernel.phi.y(win.dy(b));
+    dy[b] = kernel.dy(win.dy(b));
+    row[b] = win.rowOffset(b);
   }
   for (int k = win.kFirst; k <= win.kLast; ++k) {
     const real z = g.nodeZ[k];
@@ -243,7 +278,7 @@ SK_INLINE void forEachChebyshevDipoleNode(const ChebyshevGrid& g, const DipoleKe
     const int plane = k * g.nx * g.ny;
     for (int b = 0; b < win.Py; ++b)
       for (int a = 0; a < win.Px; ++a)
-        visit(plane + win.row[b] + win.col[a], Real3{dx[a] * wy[b] * wz, wx[a] * dy[b] * wz, wx[a] * wy[b] * dz}, k);
+        visit(plane + row[b] + col[a], Real3{dx[a] * wy[b] * wz, wx[a] * dy[b] * wz, wx[a] * wy[b] * dz}, k);
   }
 }
 
@@ -330,33 +365,291 @@ struct ChebyshevInterpolateRotation {
   }
 };
 
+#if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
+// ---- Warp per particle (CUDA; header). The launch helpers, fullWarp and the index stepping are
+// those of the tuned path of utils/Spreading.h.
+
+// What one lane holds for one node of a window axis: the kernel factor(s) there (φ, and φ' for
+// the dipole, and the Clenshaw–Curtis weight w_k for J along z) and the node's storage offset
+// along the axis (column, row · nx, plane · nx ny).
+template <int N>
+struct AxisFactors {
+  real value[N];
+  int offset;
+};
+template <int N>
+__device__ __forceinline__ AxisFactors<N> shuffleFactors(const AxisFactors<N>& f, int source) {
+  AxisFactors<N> s;
+#pragma unroll
+  for (int i = 0; i < N; ++i) s.value[i] = __shfl_sync(fullWarp, f.value[i], source);
+  s.offset = __shfl_sync(fullWarp, f.offset, source);
+  return s;
+}
+
+// Visits the window of one particle with the 32 lanes of a warp: visit(node, x, y, z) with the
+// factors of the node's column, row and plane, for the points t = lane, lane + 32, … of each chunk
+// of (up to) 32 planes, x fastest (t = a + Px (b + Py kk)). Lane a < Px holds column a
+// (columnAt(a)), lane b < Py row b (rowAt(b)); in the chunk of planes k0 .. k0 + 31, lane l holds
+// plane k0 + l (planeAt(k, z) fills z and returns whether the plane is visited: the portable skip
+// rule). A chunk is trimmed to its first .. last visited plane (a window away from the walls begins
+// and ends with two planes outside the support: the node at or beyond ±α and the widening; at a
+// wall, the wall node has φ^W_z = 0), and the planes skipped inside it are masked. All 32 lanes must call it for the same window: the shuffles and the ballot use the full
+// mask, so every lane runs the same chunks and steps (both depend only on the window and the
+// ballot) and shuffles on each, past the end from a clamped plane; only visit() is skipped, so it
+// must not shuffle itself.
+template <int NXY, int NZ, class ColumnAt, class RowAt, class PlaneAt, class Visit>
+__device__ __forceinline__ void forEachChebyshevPointWarp(const ChebyshevWindow& win, int lane, ColumnAt&& columnAt,
+                                                          RowAt&& rowAt, PlaneAt&& planeAt, Visit&& visit) {
+  static_assert(maxKernelSupport <= 32, "one lane per column and per row needs supports of at most 32");
+  const int Px = win.Px, Py = win.Py;
+  AxisFactors<NXY> column{}, row{};
+  if (lane < Px) column = columnAt(lane);
+  if (lane < Py) row = rowAt(lane);
+  // (a, b, kk) of t, advanced by 32 points per step as a mixed-radix addition (Spreading.h's
+  // forEachSupportNodeWarp: no integer division per point).
+  const int rowStep = 32 / Px, nodeStep = 32 - rowStep * Px;
+  const int planeStep = rowStep / Py, rowInPlaneStep = rowStep - planeStep * Py;
+  const int a0 = lane % Px, b0 = (lane / Px) % Py, kk0 = lane / (Px * Py);
+  for (int k0 = win.kFirst; k0 <= win.kLast; k0 += 32) {
+    AxisFactors<NZ> plane{};
+    const int k = k0 + lane;
+    const unsigned visited = __ballot_sync(fullWarp, k <= win.kLast && planeAt(k, plane));
+    if (visited == 0) continue;  // the whole warp: the ballot is common
+    const int first = __ffs(visited) - 1, count = 32 - __clz(visited) - first;
+    const int total = Px * Py * count;
+    int a = a0, b = b0, kk = kk0;
+    for (int base = 0; base < total; base += 32) {
+      // Lanes past the end (t >= total) may have kk >= count: clamp so they read a real lane's value.
+      const int l = first + min(kk, count - 1);
+      const AxisFactors<NZ> z = shuffleFactors(plane, l);
+      const AxisFactors<NXY> y = shuffleFactors(row, b), x = shuffleFactors(column, a);
+      if (base + lane < total && ((visited >> l) & 1u)) visit(z.offset + y.offset + x.offset, x, y, z);
+      a += nodeStep;
+      b += rowInPlaneStep;
+      kk += planeStep;
+      if (a >= Px) {
+        a -= Px;
+        ++b;
+      }
+      if (b >= Py) {
+        b -= Py;
+        ++kk;
+      }
+    }
+  }
+}
+
+// The monopole support of forEachChebyshevSupportNode with one warp: visit(node, w, c), w = φ_x φ_y
+// φ^W_z as there and c the plane's Clenshaw–Curtis weight w_k (Quadrature; else 1, not loaded).
+template <bool Quadrature, class Visit>
+__device__ __forceinline__ void forEachChebyshevSupportNodeWarp(const ChebyshevGrid& g,
+                                                                const TensorKernel<ESKernel>& kernel, Real3 r,
+                                                                int lane, Visit&& visit) {
+  const ChebyshevWindow win = chebyshevWindow(g, kernel.x.support(), kernel.y.support(), kernel.z.halfWidth(), r);
+  constexpr int NZ = Quadrature ? 2 : 1;  // φ^W_z (, w_k)
+  const int planeSize = g.nx * g.ny;
+  forEachChebyshevPointWarp<1, NZ>(
+      win, lane, [&](int a) { return AxisFactors<1>{{kernel.x(win.dx(a))}, win.column(a)}; },
+      [&](int b) { return AxisFactors<1>{{kernel.y(win.dy(b))}, win.rowOffset(b)}; },
+      [&](int k, AxisFactors<NZ>& z) {
+        z.value[0] = imagedZ(g, kernel.z, g.nodeZ[k], r.z);
+        if constexpr (Quadrature) z.value[1] = g.weights[k];
+        z.offset = k * planeSize;
+        return z.value[0] != 0;
+      },
+      [&](int node, const AxisFactors<1>& x, const AxisFactors<1>& y, const AxisFactors<NZ>& z) {
+        real c = 1;
+        if constexpr (Quadrature) c = z.value[1];
+        visit(node, z.value[0] * y.value[0] * x.value[0], c);
+      });
+}
+
+// The dipole support of forEachChebyshevDipoleNode with one warp: visit(node, G, c), G = ∇Δ^W_D
+// as there and c as above.
+template <bool Quadrature, class Visit>
+__device__ __forceinline__ void forEachChebyshevDipoleNodeWarp(const ChebyshevGrid& g, const DipoleKernel& kernel,
+                                                               Real3 r, int lane, Visit&& visit) {
+  const ChebyshevWindow win =
+      chebyshevWindow(g, kernel.phi.x.support(), kernel.phi.y.support(), kernel.phi.z.halfWidth(), r);
+  constexpr int NZ = Quadrature ? 3 : 2;  // φ^W_z, ∂_z φ^W_z (, w_k)
+  const int planeSize = g.nx * g.ny;
+  forEachChebyshevPointWarp<2, NZ>(
+      win, lane,
+      [&](int a) {
+        const real d = win.dx(a);
+        return AxisFactors<2>{{kernel.phi.x(d), kernel.dx(d)}, win.column(a)};
+      },
+      [&](int b) {
+        const real d = win.dy(b);
+        return AxisFactors<2>{{kernel.phi.y(d), kernel.dy(d)}, win.rowOffset(b)};
+      },
+      [&](int k, AxisFactors<NZ>& z) {
+        const real zk = g.nodeZ[k];
+        z.value[0] = imagedZ(g, kernel.phi.z, zk, r.z);
+        z.value[1] = imagedZ(g, kernel.dz, zk, r.z);
+        if constexpr (Quadrature) z.value[2] = g.weights[k];
+        z.offset = k * planeSize;
+        return z.value[0] != 0 || z.value[1] != 0;
+      },
+      [&](int node, const AxisFactors<2>& x, const AxisFactors<2>& y, const AxisFactors<NZ>& z) {
+        const real wx = x.value[0], dx = x.value[1], wy = y.value[0], dy = y.value[1], wz = z.value[0],
+                   dz = z.value[1];
+        real c = 1;
+        if constexpr (Quadrature) c = z.value[2];
+        visit(node, Real3{dx * wy * wz, wx * dy * wz, wx * wy * dz}, c);
+      });
+}
+
+__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+    chebyshevSpreadWarpKernel(ChebyshevGrid grid, TensorKernel<ESKernel> kernel, const Real3* positions,
+                              const Real3* values, real* out, int n) {
+  const int p = tunedParticle(n);
+  if (p < 0) return;  // the whole warp: its lanes share p
+  const int lane = threadIdx.x & 31;
+  const std::ptrdiff_t stride = grid.points();
+  const Real3 v = values[p];
+  forEachChebyshevSupportNodeWarp<false>(grid, kernel, positions[p], lane, [&](int node, real w, real) {
+    atomicAdd(out + node, w * v.x);
+    atomicAdd(out + stride + node, w * v.y);
+    atomicAdd(out + 2 * stride + node, w * v.z);
+  });
+}
+
+// The lanes' partial sums of one warp, summed into every lane.
+__device__ __forceinline__ Real3 warpSum(Real3 s) {
+  for (int offset = 16; offset > 0; offset >>= 1) {
+    s.x += __shfl_xor_sync(fullWarp, s.x, offset);
+    s.y += __shfl_xor_sync(fullWarp, s.y, offset);
+    s.z += __shfl_xor_sync(fullWarp, s.z, offset);
+  }
+  return s;
+}
+
+__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+    chebyshevInterpolateWarpKernel(ChebyshevGrid grid, TensorKernel<ESKernel> kernel, const real* in,
+                                   const Real3* positions, Real3* out, int n) {
+  const int p = tunedParticle(n);
+  if (p < 0) return;  // the whole warp: its lanes share p
+  const int lane = threadIdx.x & 31;
+  const std::ptrdiff_t stride = grid.points();
+  Real3 s{0, 0, 0};
+  forEachChebyshevSupportNodeWarp<true>(grid, kernel, positions[p], lane, [&](int node, real w, real c) {
+    const real q = w * c;
+    s.x += q * in[node];
+    s.y += q * in[stride + node];
+    s.z += q * in[2 * stride + node];
+  });
+  s = warpSum(s);
+  const real area = grid.hx() * grid.hy();
+  if (lane == 0) out[p] = {area * s.x, area * s.y, area * s.z};
+}
+
+__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+    chebyshevSpreadTorqueWarpKernel(ChebyshevGrid grid, DipoleKernel kernel, const Real3* positions,
+                                    const Real3* torques, real* out, int n) {
+  const int p = tunedParticle(n);
+  if (p < 0) return;  // the whole warp: its lanes share p
+  const int lane = threadIdx.x & 31;
+  const std::ptrdiff_t stride = grid.points();
+  const Real3 t = real(0.5) * torques[p];
+  forEachChebyshevDipoleNodeWarp<false>(grid, kernel, positions[p], lane, [&](int node, Real3 G, real) {
+    atomicAdd(out + node, G.y * t.z - G.z * t.y);
+    atomicAdd(out + stride + node, G.z * t.x - G.x * t.z);
+    atomicAdd(out + 2 * stride + node, G.x * t.y - G.y * t.x);
+  });
+}
+
+__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+    chebyshevInterpolateRotationWarpKernel(ChebyshevGrid grid, DipoleKernel kernel, const real* in,
+                                           const Real3* positions, Real3* out, int n) {
+  const int p = tunedParticle(n);
+  if (p < 0) return;  // the whole warp: its lanes share p
+  const int lane = threadIdx.x & 31;
+  const std::ptrdiff_t stride = grid.points();
+  Real3 s{0, 0, 0};
+  forEachChebyshevDipoleNodeWarp<true>(grid, kernel, positions[p], lane, [&](int node, Real3 G, real q) {
+    const real ux = in[node], uy = in[stride + node], uz = in[2 * stride + node];
+    s.x += q * (uy * G.z - uz * G.y);
+    s.y += q * (uz * G.x - ux * G.z);
+    s.z += q * (ux * G.y - uy * G.x);
+  });
+  s = warpSum(s);
+  const real c = real(0.5) * grid.hx() * grid.hy();
+  if (lane == 0) out[p] = {c * s.x, c * s.y, c * s.z};
+}
+#endif
+
 }  // namespace detail
 
+// The warp path on CUDA unless `algorithm` is portable; the portable path on the CPU (header).
 // S: grid[c][g] += Σ_i values_i,c Φ^W(x_g − r_i) (three grids; zero them first).
 inline void spreadChebyshev(const ChebyshevGrid& grid, const TensorKernel<ESKernel>& kernel, const Real3* positions,
-                            const Real3* values, int n, real* gridValues, const Stream& stream = {}) {
+                            const Real3* values, int n, real* gridValues, const Stream& stream = {},
+                            SpreadingAlgorithm algorithm = SpreadingAlgorithm::automatic) {
   if (n <= 0) return;
+#if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
+  if (detail::useTuned(algorithm)) {
+    detail::chebyshevSpreadWarpKernel<<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
+                                        static_cast<cudaStream_t>(stream.native())>>>(grid, kernel, positions,
+                                                                                       values, gridValues, n);
+    SK_CUDA_CHECK_LAUNCH(chebyshevSpreadWarpKernel);
+    return;
+  }
+#endif
+  (void)algorithm;
   parallelFor(n, detail::ChebyshevSpread{grid, kernel, positions, values, gridValues}, stream);
 }
 // J: out_i,c = hx hy Σ_g w_k Φ^W(x_g − r_i) grid[c][g].
 inline void interpolateChebyshev(const ChebyshevGrid& grid, const TensorKernel<ESKernel>& kernel,
                                  const real* gridValues, const Real3* positions, int n, Real3* out,
-                                 const Stream& stream = {}) {
+                                 const Stream& stream = {}, SpreadingAlgorithm algorithm = SpreadingAlgorithm::automatic) {
   if (n <= 0) return;
+#if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
+  if (detail::useTuned(algorithm)) {
+    detail::chebyshevInterpolateWarpKernel<<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
+                                             static_cast<cudaStream_t>(stream.native())>>>(grid, kernel, gridValues,
+                                                                                            positions, out, n);
+    SK_CUDA_CHECK_LAUNCH(chebyshevInterpolateWarpKernel);
+    return;
+  }
+#endif
+  (void)algorithm;
   parallelFor(n, detail::ChebyshevInterpolate{grid, kernel, gridValues, positions, out}, stream);
 }
 
 // S_τ: grid[c][g] += ½ (∇Δ^W_D(x_g − r_i) × τ_i)_c (three grids, added to the force spread).
 inline void spreadTorquesChebyshev(const ChebyshevGrid& grid, const DipoleKernel& kernel, const Real3* positions,
-                                   const Real3* torques, int n, real* gridValues, const Stream& stream = {}) {
+                                   const Real3* torques, int n, real* gridValues, const Stream& stream = {},
+                                   SpreadingAlgorithm algorithm = SpreadingAlgorithm::automatic) {
   if (n <= 0) return;
+#if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
+  if (detail::useTuned(algorithm)) {
+    detail::chebyshevSpreadTorqueWarpKernel<<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
+                                              static_cast<cudaStream_t>(stream.native())>>>(grid, kernel, positions,
+                                                                                             torques, gridValues, n);
+    SK_CUDA_CHECK_LAUNCH(chebyshevSpreadTorqueWarpKernel);
+    return;
+  }
+#endif
+  (void)algorithm;
   parallelFor(n, detail::ChebyshevSpreadTorque{grid, kernel, positions, torques, gridValues}, stream);
 }
 // J_Ω: out_i = ½ hx hy Σ_g w_k grid[g] × ∇Δ^W_D(x_g − r_i)  (= S_τᵀ W: ⟨S_τ τ, u⟩ = τ·J_Ω u).
 inline void interpolateRotationChebyshev(const ChebyshevGrid& grid, const DipoleKernel& kernel,
                                          const real* gridValues, const Real3* positions, int n, Real3* out,
-                                         const Stream& stream = {}) {
+                                         const Stream& stream = {},
+                                         SpreadingAlgorithm algorithm = SpreadingAlgorithm::automatic) {
   if (n <= 0) return;
+#if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
+  if (detail::useTuned(algorithm)) {
+    detail::chebyshevInterpolateRotationWarpKernel<<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
+                                                     static_cast<cudaStream_t>(stream.native())>>>(
+        grid, kernel, gridValues, positions, out, n);
+    SK_CUDA_CHECK_LAUNCH(chebyshevInterpolateRotationWarpKernel);
+    return;
+  }
+#endif
+  (void)algorithm;
   parallelFor(n, detail::ChebyshevInterpolateRotation{grid, kernel, gridValues, positions, out}, stream);
 }
 
