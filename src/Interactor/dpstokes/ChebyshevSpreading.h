@@ -500,7 +500,7 @@ __device__ __forceinline__ void forEachChebyshevDipoleNodeWarp(const ChebyshevGr
       });
 }
 
-__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+static __global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
     chebyshevSpreadWarpKernel(ChebyshevGrid grid, TensorKernel<ESKernel> kernel, const Real3* positions,
                               const Real3* values, real* out, int n) {
   const int p = tunedParticle(n);
@@ -525,7 +525,7 @@ __device__ __forceinline__ Real3 warpSum(Real3 s) {
   return s;
 }
 
-__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+static __global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
     chebyshevInterpolateWarpKernel(ChebyshevGrid grid, TensorKernel<ESKernel> kernel, const real* in,
                                    const Real3* positions, Real3* out, int n) {
   const int p = tunedParticle(n);
@@ -544,7 +544,7 @@ __global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
   if (lane == 0) out[p] = {area * s.x, area * s.y, area * s.z};
 }
 
-__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+static __global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
     chebyshevSpreadTorqueWarpKernel(ChebyshevGrid grid, DipoleKernel kernel, const Real3* positions,
                                     const Real3* torques, real* out, int n) {
   const int p = tunedParticle(n);
@@ -559,7 +559,7 @@ __global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
   });
 }
 
-__global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
+static __global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
     chebyshevInterpolateRotationWarpKernel(ChebyshevGrid grid, DipoleKernel kernel, const real* in,
                                            const Real3* positions, Real3* out, int n) {
   const int p = tunedParticle(n);
