@@ -63,10 +63,12 @@
 //    (coalesced atomics and loads), fetching the factors by shuffles, and interpolation reduces
 //    the lanes' partial sums by shuffles. Why: a thread per particle sends the 32 atomics (or
 //    loads) of a warp's step to 32 different cache lines and idles lanes while the warp's longest
-//    window (near a wall) finishes. At 10⁶ particles the four portable operators took about 90 ms
-//    of a 196 ms mobility product (w = 6, grid 4802² × 19, H100), and at w = 4 S took 3.8 ms and
-//    J 1.0 ms (H200); on the uniform grid the same change took J from 2.39 to 0.95 ms
-//    (Spreading.h). The warp path's own timing here is still to be measured.
+//    window (near a wall) finishes. At 10⁶ particles the four portable operators took an estimated
+//    90 ms of a 196 ms mobility product (w = 6, grid 4802² × 19, H100: the product less the grid
+//    work scaled from w = 4), and at w = 4 S took 3.8 ms and J 1.0 ms (H200, Nsight Compute); on
+//    the uniform grid the same change took J from 2.39 to 0.95 ms (Spreading.h). The warp path was
+//    not timed alone; with it and the solver changes made alongside, the w = 6 product took 117 ms
+//    on an H200 (benchmark_dpstokes).
 #include <cmath>
 #include <cstddef>
 #include <vector>
