@@ -202,6 +202,35 @@ double elapsedMilliseconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+
+// SEASD's inner matrix R̃ = R^nf_FU + λI, λ = 6πηa, of n hard spheres of radius 1 at volume
+// fraction phi in a periodic box (η = 1): the assembled near field and R̃ as a dense matrix.
+struct InnerMatrix {
+  System system{System::Parameters{3, 0, "warning"}};
+  ParticleData particles;
+  NearFieldResistance near;
+  double lambda;
+  lubrication::NearFieldMatrixHost host;
+  Eigen::MatrixXd dense;
+  InnerMatrix(int n, double phi) : particles(system, n), near(particles), lambda(6 * pi) {
+    const Box box = Box::periodic(real(std::cbrt(n * 4 * pi / 3 / phi)));
+    const std::vector<real> radii(n, real(1));
+    particles.setPositions(randomHardSpheres(box, radii, 12));
+    particles.setRadii(radii);
+    near.assemble(box, 1);
+    host = near.toHost();
+    dense = lambda * Eigen::MatrixXd::Identity(6 * n, 6 * n);
+    for (int i = 0; i < n; ++i)
+      for (int k = host.rowStart[i]; k < host.rowStart[i + 1]; ++k)
+        for (int r = 0; r < 6; ++r)
+          for (int c = 0; c < 6; ++c) dense(6 * i + r, 6 * host.column[k] + c) += host.fu[36 * std::size_t(k) + 6 * r + c];
+  }
+  BlockSparseMatrix6View view() const {
+    const lubrication::NearFieldMatrixView v = near.view();
+    return {particles.size(), v.rowStart, v.column, v.fu};
+  }
+};
+
 }  // namespace
 
 // RCM on a scrambled band (each block coupled to the next three) recovers bandwidth 3; on a
@@ -313,28 +342,14 @@ TEST(BlockIncompleteCholesky, CutsIterationsAgainstBlockJacobi) {
   }
 
   // The actual inner matrix of SEASD.
-  System system{System::Parameters{3, 0, "warning"}};
   const int n = 100;
-  const double phi = 0.4, eta = 1, a = 1;
-  const double L = std::cbrt(n * 4 * pi / 3 / phi);
-  const Box box = Box::periodic(real(L));
-  ParticleData particles(system, n);
-  const std::vector<real> radii(n, real(a));
-  particles.setPositions(randomHardSpheres(box, radii, 12));
-  particles.setRadii(radii);
-  NearFieldResistance near(particles);
-  near.assemble(box, eta);
-  const double lambda = 6 * pi * eta * a;
-  const lubrication::NearFieldMatrixHost h = near.toHost();
-  Eigen::MatrixXd R = lambda * Eigen::MatrixXd::Identity(6 * n, 6 * n);
-  for (int i = 0; i < n; ++i)
-    for (int k = h.rowStart[i]; k < h.rowStart[i + 1]; ++k)
-      for (int r = 0; r < 6; ++r)
-        for (int c = 0; c < 6; ++c) R(6 * i + r, 6 * h.column[k] + c) += h.fu[36 * std::size_t(k) + 6 * r + c];
-  const lubrication::NearFieldMatrixView v = near.view();
+  const double phi = 0.4;
+  const InnerMatrix inner(n, phi);
+  const lubrication::NearFieldMatrixHost& h = inner.host;
+  const Eigen::MatrixXd& R = inner.dense;
   BlockIncompleteCholesky nearIC;
   const auto start = std::chrono::steady_clock::now();
-  const BlockIncompleteCholesky::Factorization nf = nearIC.factorize({n, v.rowStart, v.column, v.fu}, lambda);
+  const BlockIncompleteCholesky::Factorization nf = nearIC.factorize(inner.view(), inner.lambda);
   const double factorMs = elapsedMilliseconds(start);
   const Pattern nearPattern{n, h.rowStart, h.column};
   const LinearMap nearMatvec = [&](const Eigen::VectorXd& x) { return Eigen::VectorXd(R * x); };
@@ -350,6 +365,64 @@ TEST(BlockIncompleteCholesky, CutsIterationsAgainstBlockJacobi) {
     ASSERT_GT(jacobi, 0);
     ASSERT_GT(cholesky, 0);
     EXPECT_LT(cholesky, jacobi);
+  }
+}
+
+// The multicolour order: a proper colouring (no stored off-diagonal block joins two rows of one
+// colour, rows grouped by colour), a triangular solve in it has at most as many levels as colours,
+// and IC0 in that order still beats block-Jacobi on SEASD's inner matrix (100 hard spheres at
+// φ = 0.4), though by less than in RCM order (more fill dropped).
+TEST(BlockIncompleteCholesky, MulticolourOrderHasFewLevelsAndStillCutsIterations) {
+  const int n = 100;
+  const double phi = 0.4;
+  const InnerMatrix inner(n, phi);
+  const lubrication::NearFieldMatrixHost& h = inner.host;
+  const Eigen::MatrixXd& R = inner.dense;
+  int colours = 0;
+  const std::vector<int> order = multicolourOrder(n, h.rowStart, h.column, &colours);
+  ASSERT_GT(colours, 1);
+  std::vector<int> sorted(order);
+  std::sort(sorted.begin(), sorted.end());
+  for (int q = 0; q < n; ++q) ASSERT_EQ(sorted[q], q) << "not a permutation";
+  BlockIncompleteCholesky::Parameters mp;
+  mp.ordering = BlockIncompleteCholesky::Ordering::multicolour;
+  BlockIncompleteCholesky multicolour(mp), rcm;
+  const BlockIncompleteCholesky::Factorization fm = multicolour.factorize(inner.view(), inner.lambda);
+  const BlockIncompleteCholesky::Factorization fr = rcm.factorize(inner.view(), inner.lambda);
+  EXPECT_LE(fm.forwardLevels, colours);
+  EXPECT_LE(fm.backwardLevels, colours);
+  EXPECT_LT(fm.forwardLevels, fr.forwardLevels);
+  // A proper colouring, grouped in the order: the greedy rule re-run here (an independent
+  // implementation) gives coupled rows different colours, and the order is sorted by it.
+  std::vector<int> colour(n, -1);
+  for (int i = 0; i < n; ++i) {
+    std::vector<char> taken(colours + 1, 0);
+    for (int k = h.rowStart[i]; k < h.rowStart[i + 1]; ++k)
+      if (colour[h.column[k]] >= 0) taken[colour[h.column[k]]] = 1;
+    int c = 0;
+    while (taken[c]) ++c;
+    colour[i] = c;
+  }
+  for (int i = 0; i < n; ++i)
+    for (int k = h.rowStart[i]; k < h.rowStart[i + 1]; ++k)
+      if (h.column[k] != i) EXPECT_NE(colour[i], colour[h.column[k]]) << "rows " << i << ", " << h.column[k];
+  for (int q = 1; q < n; ++q) EXPECT_LE(colour[order[q - 1]], colour[order[q]]) << "rows not grouped by colour";
+  const LinearMap matvec = [&](const Eigen::VectorXd& x) { return Eigen::VectorXd(R * x); };
+  const LinearMap withMulticolour = [&](const Eigen::VectorXd& r) { return applyOnDevice(multicolour, r); };
+  const LinearMap withRcm = [&](const Eigen::VectorXd& r) { return applyOnDevice(rcm, r); };
+  const Eigen::VectorXd b = gaussian(6 * n, 2);
+  Eigen::VectorXd x;
+  for (double tolerance : {1e-4, 1e-8}) {
+    const int jacobi = preconditionedCG(matvec, blockJacobi(R), b, tolerance, 5000, x);
+    const int coloured = preconditionedCG(matvec, withMulticolour, b, tolerance, 5000, x);
+    const int banded = preconditionedCG(matvec, withRcm, b, tolerance, 5000, x);
+    std::printf("[ IC0      ] R^nf + 6 pi eta a I, N = %d at phi = %.2f: %d colours, levels %d/%d (RCM %d/%d); CG "
+                "iterations to %.0e: block-Jacobi %d, IC0 multicolour %d (shift %g), IC0 RCM %d\n",
+                n, phi, colours, fm.forwardLevels, fm.backwardLevels, fr.forwardLevels, fr.backwardLevels, tolerance,
+                jacobi, coloured, fm.shift, banded);
+    ASSERT_GT(jacobi, 0);
+    ASSERT_GT(coloured, 0);
+    EXPECT_LT(coloured, jacobi);
   }
 }
 

@@ -924,7 +924,8 @@ StokesianDynamicsSolver::Parameters withInnerPreconditioner(StokesianDynamicsSol
   return sp;
 }
 const char* innerName(StokesianDynamicsSolver::InnerPreconditioner inner) {
-  return inner == StokesianDynamicsSolver::InnerPreconditioner::blockJacobi ? "block-Jacobi" : "IC0         ";
+  using Inner = StokesianDynamicsSolver::InnerPreconditioner;
+  return inner == Inner::blockJacobi ? "block-Jacobi" : inner == Inner::incompleteCholesky ? "IC0 RCM     " : "IC0 colours ";
 }
 // Wall time of solve() (with its set-up: IC0's factorisation on the host, the solver's buffers).
 double millisecondsSince(std::chrono::steady_clock::time_point start) {
@@ -960,8 +961,9 @@ std::array<Solved, 2> solveShearedWithTwoSettings(System& system,
   EXPECT_LT(relative(sd[1].S, sd[0].S), 100 * settings[0].tolerance);
   return sd;
 }
-constexpr StokesianDynamicsSolver::InnerPreconditioner innerPreconditioners[2] = {
-    StokesianDynamicsSolver::InnerPreconditioner::blockJacobi, StokesianDynamicsSolver::InnerPreconditioner::incompleteCholesky};
+constexpr StokesianDynamicsSolver::InnerPreconditioner innerPreconditioners[3] = {
+    StokesianDynamicsSolver::InnerPreconditioner::blockJacobi, StokesianDynamicsSolver::InnerPreconditioner::incompleteCholesky,
+    StokesianDynamicsSolver::InnerPreconditioner::incompleteCholeskyMulticolour};
 
 }  // namespace
 
@@ -1003,6 +1005,7 @@ TEST(StokesianDynamicsSolver, IncompleteCholeskyFactorFollowsTheAssembly) {
   for (int i = 0; i < n; ++i) EXPECT_LE(std::sqrt(double(norm2(u[i] - u2[i]))), 1e-5 * std::sqrt(double(norm2(u[i])))) << i;
 }
 
+// (The free-space case also with IC0 in the multicolour order.)
 TEST(StokesianDynamicsSolver, IncompleteCholeskyInnerSolvesGiveTheBlockJacobiSolution) {
   System system{System::Parameters{3, 0, "warning"}};
   StokesianDynamicsSolver::Parameters sp;
@@ -1018,8 +1021,8 @@ TEST(StokesianDynamicsSolver, IncompleteCholeskyInnerSolvesGiveTheBlockJacobiSol
     const DenseSolution want = solveDense(
         stokesian::testing::denseFreeSpaceMobility(particles, eta).inverse() + stokesian::testing::denseNearField(near),
         pr.forcing6, pr.strain);
-    Solved sd[2];
-    for (int k = 0; k < 2; ++k) {
+    Solved sd[3];
+    for (int k = 0; k < 3; ++k) {
       DenseGrandMobility far(particles, eta);
       const auto start = std::chrono::steady_clock::now();
       sd[k] = solveSD(particles, far, near, eta, pr, withInnerPreconditioner(sp, innerPreconditioners[k]));
@@ -1031,10 +1034,12 @@ TEST(StokesianDynamicsSolver, IncompleteCholeskyInnerSolvesGiveTheBlockJacobiSol
       EXPECT_LT(relative(sd[k].x, want.x), 100 * sp.tolerance);
       EXPECT_LT(relative(sd[k].S, want.S), 100 * sp.tolerance);
     }
-    EXPECT_LT(relative(sd[1].x, sd[0].x), 100 * sp.tolerance);
-    EXPECT_LT(relative(sd[1].S, sd[0].S), 100 * sp.tolerance);
-    EXPECT_LE(sd[1].result.innerIterations, sd[0].result.innerIterations);
-    EXPECT_EQ(sd[1].result.incompleteCholeskyShift, 0);
+    for (int k = 1; k < 3; ++k) {  // both IC0 orders
+      EXPECT_LT(relative(sd[k].x, sd[0].x), 100 * sp.tolerance) << innerName(innerPreconditioners[k]);
+      EXPECT_LT(relative(sd[k].S, sd[0].S), 100 * sp.tolerance) << innerName(innerPreconditioners[k]);
+      EXPECT_LE(sd[k].result.innerIterations, sd[0].result.innerIterations) << innerName(innerPreconditioners[k]);
+      EXPECT_EQ(sd[k].result.incompleteCholeskyShift, 0) << innerName(innerPreconditioners[k]);
+    }
   }
   {
     const std::array<Solved, 2> sd = solveShearedWithTwoSettings(

@@ -1,10 +1,10 @@
 // Benchmark of SEASD and SEASD-nf time steps (issue: "wall time of 100 steps at Pe = 1, φ = 0.45,
 // λ = 2, y₂ = 0.5 for N = 100 … 10⁵, with iteration counts"; Wang & Brady 2016 Sec. 5.3, Fig. 7).
 //   benchmark_seasd [--min-n 100] [--max-n 100000] [--steps 100] [--model both|full|nf]
-//                   [--tolerance 1e-3] [--max-seconds 120] [--inner default|jacobi|ic0]
+//                   [--tolerance 1e-3] [--max-seconds 120] [--inner default|jacobi|ic0|ic0-multicolour]
 //                   [--inner-tolerance relaxed|fixed] [--seed K]
 // --inner picks the preconditioner of the near-field solves (StokesianDynamicsSolver.h: block-Jacobi
-// or IC0 after RCM; default: the backend's default); --inner-tolerance fixed turns the relaxed inner
+// IC0 after RCM, or IC0 in a multicolour order; default: the backend's default); --inner-tolerance fixed turns the relaxed inner
 // tolerance off (StokesianDynamicsSolver::Parameters::relaxInnerTolerance).
 // N runs over 100, 300, 1000, 3000, … within [--min-n, --max-n], both models at each size; a model
 // drops out once one of its runs takes longer than --max-seconds (larger sizes would take longer).
@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   System system(argc, argv);
   system.requireOnlyOptions(
       {"--min-n", "--max-n", "--steps", "--model", "--tolerance", "--max-seconds", "--inner", "--inner-tolerance"});
-  const std::string inner = system.option("--inner", "default", {"default", "jacobi", "ic0"});
+  const std::string inner = system.option("--inner", "default", {"default", "jacobi", "ic0", "ic0-multicolour"});
   const std::string innerTolerance = system.option("--inner-tolerance", "relaxed", {"relaxed", "fixed"});
   const long minN = system.option("--min-n", 100L), maxN = system.option("--max-n", 100000L);
   const int steps = system.option("--steps", 100);
@@ -64,9 +64,11 @@ int main(int argc, char** argv) {
       p.timeStep = dt, p.temperature = kT, p.viscosity = eta, p.shearRate = real(peclet);
       p.brownian = model == "nf" ? StokesianDynamics::BrownianModel::meanField : StokesianDynamics::BrownianModel::full;
       p.solver.tolerance = tolerance;
+      using Inner = StokesianDynamicsSolver::InnerPreconditioner;
       if (inner != "default")
-        p.solver.innerPreconditioner = inner == "ic0" ? StokesianDynamicsSolver::InnerPreconditioner::incompleteCholesky
-                                                      : StokesianDynamicsSolver::InnerPreconditioner::blockJacobi;
+        p.solver.innerPreconditioner = inner == "ic0"               ? Inner::incompleteCholesky
+                                       : inner == "ic0-multicolour" ? Inner::incompleteCholeskyMulticolour
+                                                                    : Inner::blockJacobi;
       p.solver.relaxInnerTolerance = innerTolerance == "relaxed";
       p.excludedVolume = delta;
       // Small boxes: the lubrication cutoff lowered to what fits (examples/seasd_shear).
@@ -94,7 +96,9 @@ int main(int argc, char** argv) {
                   "\"far_field_noise_matvecs_per_step\": %.4g, \"lubrication_cutoff_s\": %.4g, \"grid\": %d, \"support\": %d, \"xi\": %.5g, \"r_cut\": %.5g, "
                   "\"device\": \"%s\"}\n",
                   model.c_str(), int(n), phi, lambda, y2, peclet, tolerance,
-                  p.solver.innerPreconditioner == StokesianDynamicsSolver::InnerPreconditioner::incompleteCholesky ? "ic0" : "jacobi",
+                  p.solver.innerPreconditioner == Inner::incompleteCholesky               ? "ic0"
+                  : p.solver.innerPreconditioner == Inner::incompleteCholeskyMulticolour ? "ic0-multicolour"
+                                                                                           : "jacobi",
                   innerTolerance.c_str(), steps, seconds / steps, seconds / steps / n,
                   double(outer) / steps, double(inner) / steps, double(noise) / steps, p.nearField.tables.cutoff, c.grid, c.support, c.xi, c.rCut,
                   system.deviceName().c_str());

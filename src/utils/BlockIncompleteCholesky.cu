@@ -324,6 +324,27 @@ std::vector<int> reverseCuthillMcKee(int rows, const std::vector<int>& rowStart,
   return order;
 }
 
+std::vector<int> multicolourOrder(int rows, const std::vector<int>& rowStart, const std::vector<int>& column,
+                                  int* colours) {
+  std::vector<int> colour(rows, -1), usedBy;  // usedBy[c] = the last row that saw colour c taken
+  int count = 0;
+  for (int i = 0; i < rows; ++i) {
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+      const int c = colour[column[k]];
+      if (c >= 0) usedBy[c] = i;
+    }
+    int c = 0;
+    while (c < count && usedBy[c] == i) ++c;
+    if (c == count) usedBy.push_back(-1), ++count;
+    colour[i] = c;
+  }
+  std::vector<int> order(rows);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return colour[a] < colour[b]; });
+  if (colours) *colours = count;
+  return order;
+}
+
 int blockBandwidth(int rows, const std::vector<int>& rowStart, const std::vector<int>& column, const std::vector<int>& order) {
   std::vector<int> position(rows);
   if (order.empty())
@@ -345,6 +366,8 @@ BlockIncompleteCholesky::BlockIncompleteCholesky(const Parameters& parameters, c
           p.shiftGrowth);
   require(p.maxShift >= p.firstShift && std::isfinite(p.maxShift), "BlockIncompleteCholesky: maxShift must be >= firstShift (",
           p.firstShift, "), got ", p.maxShift);
+  require(p.ordering == Ordering::reverseCuthillMcKee || p.ordering == Ordering::multicolour,
+          "BlockIncompleteCholesky: unknown ordering ", int(p.ordering));
   require(p.pivotTolerance >= 0 && p.pivotTolerance < 1, "BlockIncompleteCholesky: pivotTolerance must be in [0, 1), got ",
           p.pivotTolerance);
 }
@@ -371,7 +394,9 @@ const BlockIncompleteCholesky::Factorization& BlockIncompleteCholesky::factorize
 
   // (1) Symbolic: RCM, and the strict lower triangle in the new numbering (columns ascending), each
   // block remembered by its index in the input.
-  std::vector<int> order = reverseCuthillMcKee(n, rowStart, column), position(n);
+  std::vector<int> order = parameters_.ordering == Ordering::multicolour ? multicolourOrder(n, rowStart, column)
+                                                                         : reverseCuthillMcKee(n, rowStart, column);
+  std::vector<int> position(n);
   for (int p = 0; p < n; ++p) position[order[p]] = p;
   std::vector<int> lowerRowStart(std::size_t(n) + 1, 0), lowerColumn, lowerSource, diagonalSource(n);
   std::vector<std::pair<int, int>> entries;

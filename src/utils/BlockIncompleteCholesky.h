@@ -17,7 +17,8 @@
 // Factorisation (factorize(a, identityShift), once per matrix):
 //  (1) Symbolic, on the HOST: the pattern (rowStart, column: O(nnz) ints, not the values) is
 //      copied to the host once per factorisation, i.e. once per assembly of the matrix, and
-//      checked; its RCM ordering (George–Liu pseudo-peripheral start per connected component,
+//      checked; its RCM ordering (the default Parameters::ordering; multicolourOrder, below, is
+//      the other: few levels, more iterations) (George–Liu pseudo-peripheral start per connected component,
 //      Cuthill–McKee breadth-first search visiting neighbours by increasing degree, the whole
 //      order reversed; O(nnz) time) narrows the band, so that the fill IC0 drops is small and IC0
 //      less prone to break down [74]; then the lower pattern in that order, its transpose and the
@@ -85,6 +86,15 @@ struct BlockSparseMatrix6View {
 // (the diagonal entries are ignored): order[newIndex] = oldIndex, a permutation of [0, rows).
 std::vector<int> reverseCuthillMcKee(int rows, const std::vector<int>& rowStart, const std::vector<int>& column);
 
+// A multicolour order of the same graph: a greedy colouring (rows in input order, each given the
+// smallest colour none of its coloured neighbours has), then the rows colour by colour, input order
+// within a colour. No two rows of one colour are coupled, so a triangular solve in this order has
+// at most as many levels as colours (for neighbour-list patterns ~10-30, against the hundreds of
+// RCM's), at the price of more fill dropped by IC0, hence more iterations (Saad, Sec. 12.4 [74]).
+// colours, if given, receives the number of colours.
+std::vector<int> multicolourOrder(int rows, const std::vector<int>& rowStart, const std::vector<int>& column,
+                                  int* colours = nullptr);
+
 // The block bandwidth max |position(i) - position(j)| over the stored blocks (i, j) of a host
 // block-CSR pattern, position the inverse of `order` (the identity when order is empty).
 int blockBandwidth(int rows, const std::vector<int>& rowStart, const std::vector<int>& column,
@@ -92,7 +102,12 @@ int blockBandwidth(int rows, const std::vector<int>& rowStart, const std::vector
 
 class BlockIncompleteCholesky {
  public:
+  enum class Ordering {
+    reverseCuthillMcKee,  // narrow band, little fill dropped; many levels (SEASD's choice)
+    multicolour           // levels = colours: few kernels per solve on the GPU, more iterations
+  };
   struct Parameters {
+    Ordering ordering = Ordering::reverseCuthillMcKee;
     double firstShift = 1e-3;       // α of the first retry after plain IC0 broke down (> 0)
     double shiftGrowth = 4;         // α grows by this factor per further retry (> 1)
     double maxShift = 1e3;          // giving up beyond this α (>= firstShift)
@@ -101,7 +116,7 @@ class BlockIncompleteCholesky {
   struct Factorization {        // what the last factorize() did
     double shift = 0;           // α of the factor in use (0: plain IC0)
     int attempts = 0;           // factorisations tried (1: plain IC0 succeeded)
-    int bandwidth = 0;          // block bandwidth after RCM
+    int bandwidth = 0;          // block bandwidth in the chosen order
     int forwardLevels = 0;      // parallel steps of the forward solve
     int backwardLevels = 0;     // and of the backward solve
     long long lowerBlocks = 0;  // off-diagonal blocks of L

@@ -277,14 +277,17 @@ StokesianDynamicsSolver::StokesianDynamicsSolver(ParticleData& particles, const 
   require(p.restart >= 1, "StokesianDynamicsSolver: restart must be >= 1, got ", p.restart);
   require(p.maxIterations >= 1 && p.maxInnerIterations >= 1, "StokesianDynamicsSolver: iteration limits must be >= 1, got ",
           p.maxIterations, " and ", p.maxInnerIterations);
-  require(p.innerPreconditioner == InnerPreconditioner::blockJacobi ||
-              p.innerPreconditioner == InnerPreconditioner::incompleteCholesky,
+  const bool incomplete = p.innerPreconditioner == InnerPreconditioner::incompleteCholesky ||
+                          p.innerPreconditioner == InnerPreconditioner::incompleteCholeskyMulticolour;
+  require(p.innerPreconditioner == InnerPreconditioner::blockJacobi || incomplete,
           "StokesianDynamicsSolver: unknown innerPreconditioner ", int(p.innerPreconditioner));
-  if (p.innerPreconditioner == InnerPreconditioner::incompleteCholesky) {
+  if (incomplete) {
     require(p.incompleteCholeskyShift > 0 && p.incompleteCholeskyShift <= 1e3,
             "StokesianDynamicsSolver: incompleteCholeskyShift must be in (0, 1e3], got ", p.incompleteCholeskyShift);
     BlockIncompleteCholesky::Parameters ic;
     ic.firstShift = p.incompleteCholeskyShift;
+    if (p.innerPreconditioner == InnerPreconditioner::incompleteCholeskyMulticolour)
+      ic.ordering = BlockIncompleteCholesky::Ordering::multicolour;
     incompleteCholesky_ = std::make_unique<BlockIncompleteCholesky>(ic, particles.system().stream());
   }
 }

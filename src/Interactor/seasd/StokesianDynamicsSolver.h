@@ -99,12 +99,17 @@ class StokesianDynamicsSolver {
   enum class InnerPreconditioner {
     blockJacobi,         // (R̃_ii)⁻¹ per sphere
     incompleteCholesky,  // block IC0 of R̃ in RCM order (SEASD Sec. 4.1)
+    incompleteCholeskyMulticolour,  // block IC0 in a multicolour order: as many triangular-solve
+                                    // levels as colours (utils/BlockIncompleteCholesky.h), for the GPU
   };
   // The default: IC0 on the CPU backend, where it was measured faster overall (2-4x fewer inner
   // iterations; solve() as fast at N = 16-30, 2-13% faster at N = 100-1000 and φ = 0.4, where the
   // far field takes most of the time); block-Jacobi on CUDA until IC0 is measured there: IC0's
   // level-scheduled triangular solves are 2 x 50-400 kernels per application for N = 100-3000
-  // (utils/BlockIncompleteCholesky.h), block-Jacobi's one kernel.
+  // (utils/BlockIncompleteCholesky.h), block-Jacobi's one kernel. incompleteCholeskyMulticolour is
+  // the candidate for CUDA, not yet timed there: 14 levels instead of RCM's 56 at N = 100, φ = 0.4,
+  // and on the CPU (N = 300, φ = 0.45, Pe = 1, SEASD) 515 inner iterations per step against
+  // RCM IC0's 367 and block-Jacobi's 2837.
   static constexpr InnerPreconditioner defaultInnerPreconditioner =
       backendIsCuda ? InnerPreconditioner::blockJacobi : InnerPreconditioner::incompleteCholesky;
   struct Parameters {
