@@ -52,7 +52,10 @@ if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
   # the PSE tolerance and splitting sweeps and a SEASD shear run.
   timeout 150 "$build/examples/benchmark_se_fts" --max-n 30000 --reps 3 --max-reference-n 10000 --log-level warning \
     2>/dev/null | tee -a "$out/sweeps.json"
-  timeout 120 "$build/examples/benchmark_seasd" --steps 10 --max-seconds 40 --log-level warning 2>/dev/null | tee -a "$out/sweeps.json"
+  for inner in default ic0-multicolour; do  # #7: the multicolour IC0 inner solve, untimed on a GPU so far
+    timeout 100 "$build/examples/benchmark_seasd" --steps 10 --max-seconds 30 --inner "$inner" --log-level warning \
+      2>/dev/null | tee -a "$out/sweeps.json"
+  done
   for b in benchmark_pse:90 benchmark_lubrication:40 benchmark_bd:20 benchmark_pair_forces:10; do
     timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/sweeps.json"
   done
