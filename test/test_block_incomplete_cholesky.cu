@@ -371,19 +371,26 @@ TEST(BlockIncompleteCholesky, CutsIterationsAgainstBlockJacobi) {
 // The multicolour order: a proper colouring (no stored off-diagonal block joins two rows of one
 // colour, rows grouped by colour), a triangular solve in it has at most as many levels as colours,
 // and IC0 in that order still beats block-Jacobi on SEASD's inner matrix (100 hard spheres at
-// φ = 0.4), though by less than in RCM order (more fill dropped).
+// φ = 0.4; printed beside IC0 in RCM order, which drops less fill).
 TEST(BlockIncompleteCholesky, MulticolourOrderHasFewLevelsAndStillCutsIterations) {
   const int n = 100;
   const double phi = 0.4;
   const InnerMatrix inner(n, phi);
   const lubrication::NearFieldMatrixHost& h = inner.host;
   const Eigen::MatrixXd& R = inner.dense;
-  int colours = 0;
-  const std::vector<int> order = multicolourOrder(n, h.rowStart, h.column, &colours);
+  std::vector<int> colour;
+  const std::vector<int> order = multicolourOrder(n, h.rowStart, h.column, &colour);
+  ASSERT_EQ(int(colour.size()), n);
+  const int colours = 1 + *std::max_element(colour.begin(), colour.end());
   ASSERT_GT(colours, 1);
   std::vector<int> sorted(order);
   std::sort(sorted.begin(), sorted.end());
   for (int q = 0; q < n; ++q) ASSERT_EQ(sorted[q], q) << "not a permutation";
+  // A proper colouring (coupled rows differ), the order grouped by colour.
+  for (int i = 0; i < n; ++i)
+    for (int k = h.rowStart[i]; k < h.rowStart[i + 1]; ++k)
+      if (h.column[k] != i) EXPECT_NE(colour[i], colour[h.column[k]]) << "rows " << i << ", " << h.column[k];
+  for (int q = 1; q < n; ++q) EXPECT_LE(colour[order[q - 1]], colour[order[q]]) << "rows not grouped by colour";
   BlockIncompleteCholesky::Parameters mp;
   mp.ordering = BlockIncompleteCholesky::Ordering::multicolour;
   BlockIncompleteCholesky multicolour(mp), rcm;
@@ -392,21 +399,6 @@ TEST(BlockIncompleteCholesky, MulticolourOrderHasFewLevelsAndStillCutsIterations
   EXPECT_LE(fm.forwardLevels, colours);
   EXPECT_LE(fm.backwardLevels, colours);
   EXPECT_LT(fm.forwardLevels, fr.forwardLevels);
-  // A proper colouring, grouped in the order: the greedy rule re-run here (an independent
-  // implementation) gives coupled rows different colours, and the order is sorted by it.
-  std::vector<int> colour(n, -1);
-  for (int i = 0; i < n; ++i) {
-    std::vector<char> taken(colours + 1, 0);
-    for (int k = h.rowStart[i]; k < h.rowStart[i + 1]; ++k)
-      if (colour[h.column[k]] >= 0) taken[colour[h.column[k]]] = 1;
-    int c = 0;
-    while (taken[c]) ++c;
-    colour[i] = c;
-  }
-  for (int i = 0; i < n; ++i)
-    for (int k = h.rowStart[i]; k < h.rowStart[i + 1]; ++k)
-      if (h.column[k] != i) EXPECT_NE(colour[i], colour[h.column[k]]) << "rows " << i << ", " << h.column[k];
-  for (int q = 1; q < n; ++q) EXPECT_LE(colour[order[q - 1]], colour[order[q]]) << "rows not grouped by colour";
   const LinearMap matvec = [&](const Eigen::VectorXd& x) { return Eigen::VectorXd(R * x); };
   const LinearMap withMulticolour = [&](const Eigen::VectorXd& r) { return applyOnDevice(multicolour, r); };
   const LinearMap withRcm = [&](const Eigen::VectorXd& r) { return applyOnDevice(rcm, r); };

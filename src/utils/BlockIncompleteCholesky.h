@@ -86,14 +86,14 @@ struct BlockSparseMatrix6View {
 // (the diagonal entries are ignored): order[newIndex] = oldIndex, a permutation of [0, rows).
 std::vector<int> reverseCuthillMcKee(int rows, const std::vector<int>& rowStart, const std::vector<int>& column);
 
-// A multicolour order of the same graph: a greedy colouring (rows in input order, each given the
-// smallest colour none of its coloured neighbours has), then the rows colour by colour, input order
-// within a colour. No two rows of one colour are coupled, so a triangular solve in this order has
-// at most as many levels as colours (for neighbour-list patterns ~10-30, against the hundreds of
-// RCM's), at the price of more fill dropped by IC0, hence more iterations (Saad, Sec. 12.4 [74]).
-// colours, if given, receives the number of colours.
+// A multicolour order of the same graph: a greedy colouring (rows visited in RCM order, each given
+// the smallest colour none of its coloured neighbours has), then the rows colour by colour, RCM
+// order within a colour. No two rows of one colour are coupled, so a triangular solve in this
+// order has at most as many levels as colours (for neighbour-list patterns ~10-30, against the
+// hundreds of RCM's), at the price of some more fill dropped by IC0 (Saad, Sec. 12.4 [74]).
+// colourOfRow, if given, receives each row's colour (0, 1, ...).
 std::vector<int> multicolourOrder(int rows, const std::vector<int>& rowStart, const std::vector<int>& column,
-                                  int* colours = nullptr);
+                                  std::vector<int>* colourOfRow = nullptr);
 
 // The block bandwidth max |position(i) - position(j)| over the stored blocks (i, j) of a host
 // block-CSR pattern, position the inverse of `order` (the identity when order is empty).

@@ -108,7 +108,7 @@ class StokesianDynamicsSolver {
   // level-scheduled triangular solves are 2 x 50-400 kernels per application for N = 100-3000
   // (utils/BlockIncompleteCholesky.h), block-Jacobi's one kernel. incompleteCholeskyMulticolour is
   // the candidate for CUDA, not yet timed there: 14 levels instead of RCM's 56 at N = 100, φ = 0.4,
-  // and on the CPU (N = 300, φ = 0.45, Pe = 1, SEASD) 515 inner iterations per step against
+  // and on the CPU (N = 300, φ = 0.45, Pe = 1, SEASD) 365 inner iterations per step against
   // RCM IC0's 367 and block-Jacobi's 2837.
   static constexpr InnerPreconditioner defaultInnerPreconditioner =
       backendIsCuda ? InnerPreconditioner::blockJacobi : InnerPreconditioner::incompleteCholesky;
