@@ -102,16 +102,15 @@ class StokesianDynamicsSolver {
     incompleteCholeskyMulticolour,  // block IC0 in a multicolour order: as many triangular-solve
                                     // levels as colours (utils/BlockIncompleteCholesky.h), for the GPU
   };
-  // The default: IC0 on the CPU backend, where it was measured faster overall (2-4x fewer inner
-  // iterations; solve() as fast at N = 16-30, 2-13% faster at N = 100-1000 and φ = 0.4, where the
-  // far field takes most of the time); block-Jacobi on CUDA until IC0 is measured there: IC0's
-  // level-scheduled triangular solves are 2 x 50-400 kernels per application for N = 100-3000
-  // (utils/BlockIncompleteCholesky.h), block-Jacobi's one kernel. incompleteCholeskyMulticolour is
-  // the candidate for CUDA, not yet timed there: 14 levels instead of RCM's 56 at N = 100, φ = 0.4,
-  // and on the CPU (N = 300, φ = 0.45, Pe = 1, SEASD) 365 inner iterations per step against
-  // RCM IC0's 367 and block-Jacobi's 2837.
+  // The default: IC0 in the multicolour order on the CPU backend, measured fastest there (SEASD,
+  // φ = 0.45, Pe = 1, inner iterations and time per step on 2 cores: N = 300 — multicolour 365,
+  // 2.21 s; RCM 367, 2.12 s; block-Jacobi 2837, 2.78 s; N = 1000 — multicolour 346, 9.8 s; RCM 402,
+  // 11.3 s; block-Jacobi 3350, 15.8 s). Block-Jacobi on CUDA until IC0 is timed there: IC0's
+  // level-scheduled triangular solves are 2 × (levels) kernels per application, 2 × 50-400 in RCM
+  // order for N = 100-3000 (utils/BlockIncompleteCholesky.h), 2 × 14 in the multicolour order at
+  // N = 100, φ = 0.4, against block-Jacobi's one kernel and 10x its iterations.
   static constexpr InnerPreconditioner defaultInnerPreconditioner =
-      backendIsCuda ? InnerPreconditioner::blockJacobi : InnerPreconditioner::incompleteCholesky;
+      backendIsCuda ? InnerPreconditioner::blockJacobi : InnerPreconditioner::incompleteCholeskyMulticolour;
   struct Parameters {
     double tolerance = 1e-3;      // outer relative residual (the paper's production value)
     double innerTolerance = 0;    // of the near-field solves; 0: tolerance / 10
