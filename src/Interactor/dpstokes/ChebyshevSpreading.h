@@ -579,6 +579,13 @@ static __global__ void __launch_bounds__(32 * tunedWarpsPerBlock)
   const real c = real(0.5) * grid.hx() * grid.hy();
   if (lane == 0) out[p] = {c * s.x, c * s.y, c * s.z};
 }
+
+// Launches one of the warp kernels above over n > 0 particles (their last parameter is n).
+template <class... Parameters, class... Arguments>
+void launchWarpPerParticle(void (*kernel)(Parameters...), int n, const Stream& stream, Arguments... arguments) {
+  kernel<<<tunedBlocks(n), 32 * tunedWarpsPerBlock, 0, static_cast<cudaStream_t>(stream.native())>>>(arguments..., n);
+  SK_CUDA_CHECK_LAUNCH(chebyshev warp kernel);
+}
 #endif
 
 }  // namespace detail
@@ -591,10 +598,8 @@ inline void spreadChebyshev(const ChebyshevGrid& grid, const TensorKernel<ESKern
   if (n <= 0) return;
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
   if (detail::useTuned(algorithm)) {
-    detail::chebyshevSpreadWarpKernel<<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
-                                        static_cast<cudaStream_t>(stream.native())>>>(grid, kernel, positions,
-                                                                                       values, gridValues, n);
-    SK_CUDA_CHECK_LAUNCH(chebyshevSpreadWarpKernel);
+    detail::launchWarpPerParticle(detail::chebyshevSpreadWarpKernel, n, stream, grid, kernel, positions, values,
+                                  gridValues);
     return;
   }
 #endif
@@ -608,10 +613,8 @@ inline void interpolateChebyshev(const ChebyshevGrid& grid, const TensorKernel<E
   if (n <= 0) return;
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
   if (detail::useTuned(algorithm)) {
-    detail::chebyshevInterpolateWarpKernel<<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
-                                             static_cast<cudaStream_t>(stream.native())>>>(grid, kernel, gridValues,
-                                                                                            positions, out, n);
-    SK_CUDA_CHECK_LAUNCH(chebyshevInterpolateWarpKernel);
+    detail::launchWarpPerParticle(detail::chebyshevInterpolateWarpKernel, n, stream, grid, kernel, gridValues, positions,
+                                  out);
     return;
   }
 #endif
@@ -626,10 +629,8 @@ inline void spreadTorquesChebyshev(const ChebyshevGrid& grid, const DipoleKernel
   if (n <= 0) return;
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
   if (detail::useTuned(algorithm)) {
-    detail::chebyshevSpreadTorqueWarpKernel<<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
-                                              static_cast<cudaStream_t>(stream.native())>>>(grid, kernel, positions,
-                                                                                             torques, gridValues, n);
-    SK_CUDA_CHECK_LAUNCH(chebyshevSpreadTorqueWarpKernel);
+    detail::launchWarpPerParticle(detail::chebyshevSpreadTorqueWarpKernel, n, stream, grid, kernel, positions, torques,
+                                  gridValues);
     return;
   }
 #endif
@@ -644,10 +645,7 @@ inline void interpolateRotationChebyshev(const ChebyshevGrid& grid, const Dipole
   if (n <= 0) return;
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
   if (detail::useTuned(algorithm)) {
-    detail::chebyshevInterpolateRotationWarpKernel<<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
-                                                     static_cast<cudaStream_t>(stream.native())>>>(
-        grid, kernel, gridValues, positions, out, n);
-    SK_CUDA_CHECK_LAUNCH(chebyshevInterpolateRotationWarpKernel);
+    detail::launchWarpPerParticle(detail::chebyshevInterpolateRotationWarpKernel, n, stream, grid, kernel, gridValues, positions, out);
     return;
   }
 #endif
