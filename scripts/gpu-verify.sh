@@ -7,7 +7,7 @@
 # ($STOKESIAN_GPU_BUILD, default build-gpu) is reused when it is already there.
 #   tests:      configure, build, ctest
 #   benchmarks: the large-N rows the open issues need: benchmark_se_fts 1e5-1e6 (#5),
-#               _dpstokes at w = 4, w = 6 and the slit (#4), _pse at 1e6-4e6 (#3)
+#               _dpstokes at w = 4, w = 6 and the slit, and w = 4 without the Lanczos scaling (#4)
 #   sweeps:     the full tables (SE from 1e3 with errors, SEASD, PSE at φ = 0.1, 0.4, 0.01),
 #               lubrication, BD, pair forces, the microroller example at 2^20 particles (#4), the
 #               PSE tolerance and splitting sweeps and a SEASD shear run (#7)
@@ -30,19 +30,20 @@ fi
 # Every JSON line goes to one file per stage (the device tool returns at most 8 files). Each
 # benchmark has a time cap, so that one slow case cannot eat the whole device session.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  # Caps sum to ~420 s; ordered by what the open issues lack (#5 the SE table from 1e5 to 1e6, #4
-  # the DP-FCM tables at w = 4, w = 6 and the slit to 1e6, #3 the PSE goals at 1e6-4e6 after the
-  # spreading rework), so a call cut short still brings the first ones back. The small-N rows and
-  # the other benchmarks (SEASD, lubrication, BD, pair forces) are the sweeps stage's.
-  [ -x "$build/examples/benchmark_se_fts" ] && timeout 180 "$build/examples/benchmark_se_fts" --min-n 100000 \
-    --max-n 1000000 --reps 2 --max-reference-n 0 --log-level warning 2>/dev/null | tee -a "$out/benchmarks.json"
-  for args in "--geometry bottom_wall --kernel forces --min-n 100000:50" \
-              "--geometry bottom_wall --kernel forces_torques --min-n 400000:50" "--geometry slit --min-n 100000:60"; do
-    timeout "${args##*:}" "$build/examples/benchmark_dpstokes" ${args%:*} 2>/dev/null | tee -a "$out/benchmarks.json"
+  # Caps sum to ~490 s; ordered by what the open issues lack (#5 the SE table from 1e5 to 1e6, one
+  # call per tolerance so that the 1e-4 rows at 1e6 get their own cap; #4 the DP-FCM tables at
+  # w = 4, w = 6 and the slit to 1e6, and w = 4 at 1e6 without the Lanczos scaling to compare
+  # iterations), so a call cut short still brings the first ones back. The small-N rows and the
+  # other benchmarks (PSE, SEASD, lubrication, BD, pair forces) are the sweeps stage's.
+  for tolerance in 1e-3 1e-4; do
+    [ -x "$build/examples/benchmark_se_fts" ] && timeout 150 "$build/examples/benchmark_se_fts" --min-n 100000 \
+      --max-n 1000000 --tolerance "$tolerance" --reps 2 --max-reference-n 0 --log-level warning 2>/dev/null |
+      tee -a "$out/benchmarks.json"
   done
-  for args in "--phi 0.4 --min-n 1000000 --max-n 1000000:20" "--phi 0.01 --min-n 1000000 --max-n 1000000:20" \
-              "--phi 0.1 --min-n 1000000 --max-n 4000000:40"; do
-    timeout "${args##*:}" "$build/examples/benchmark_pse" ${args%:*} --max-reference-n 0 2>/dev/null | tee -a "$out/benchmarks.json"
+  for args in "--geometry bottom_wall --kernel forces --min-n 100000:50" \
+              "--geometry bottom_wall --kernel forces_torques --min-n 400000:50" "--geometry slit --min-n 100000:60" \
+              "--geometry bottom_wall --kernel forces --min-n 900000 --lanczos-scaling none:25"; do
+    timeout "${args##*:}" "$build/examples/benchmark_dpstokes" ${args%:*} 2>/dev/null | tee -a "$out/benchmarks.json"
   done
 fi
 pse=$build/examples/benchmark_pse
@@ -56,6 +57,7 @@ if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
     timeout 100 "$build/examples/benchmark_seasd" --steps 10 --max-seconds 30 --inner "$inner" --log-level warning \
       2>/dev/null | tee -a "$out/sweeps.json"
   done
+  timeout 60 "$pse" --phi 0.1 --min-n 1000000 --max-n 4000000 --max-reference-n 0 2>/dev/null | tee -a "$out/sweeps.json"
   for b in benchmark_pse:90 benchmark_lubrication:40 benchmark_bd:20 benchmark_pair_forces:10; do
     timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/sweeps.json"
   done

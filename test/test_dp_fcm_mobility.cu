@@ -113,6 +113,13 @@ struct MobilityRun {
   }
 };
 
+Mob::Parameters torqueParameters(int m = 6) {
+  Mob::Parameters p;
+  p.torques = true;
+  p.support = m;
+  return p;
+}
+
 using stokesian::testing::messageOf;
 
 // ---- (a) spreading -------------------------------------------------------------------------
@@ -578,72 +585,119 @@ TEST(DoublyPeriodicFCMMobility, AssembledMobilityIsSymmetricPositiveDefinite) {
 
 // ---- (f) Lanczos sample covariance ----------------------------------------------------------
 
-TEST(DoublyPeriodicFCMMobility, BrownianSamplesHaveCovarianceM) {
-  MobilityRun run(Box::periodicXY(12, 12).bottomWall(0), {{0, 0, real(1.6)}, {real(2.1), real(0.4), real(2.5)}});
-  const std::vector<double> M = run.matrix();
-  const int m = 6, samples = 3000;
-  std::vector<double> C(m * m, 0.0);
-  DeviceBuffer<Real3> u;
-  int iterations = 0;
-  for (int s = 0; s < samples; ++s) {
-    run.mobility.sampleSqrtMobility(99, std::uint64_t(s), u, nullptr);
-    iterations = std::max(iterations, run.mobility.report().lanczosIterations);
-    const std::vector<Real3> v = u.toHost();
-    for (int i = 0; i < m; ++i)
-      for (int j = 0; j < m; ++j) C[i * m + j] += double((&v[i / 3].x)[i % 3]) * (&v[j / 3].x)[j % 3] / samples;
-  }
-  // Var(Ĉ_ij) = (M_ii M_jj + M_ij²)/samples for Gaussian samples; 21 distinct entries at 4.5σ:
-  // a false alarm has probability ~1.4e-4 (deterministic here: fixed seed). A factor 2 in the
-  // scaling would be ~50σ off.
+// Var(Ĉ_ij) = (M_ii M_jj + M_ij²)/samples for Gaussian samples; the worst entry in standard errors.
+double worstCovarianceDeviation(const std::vector<double>& M, const std::vector<double>& C, int m, int samples) {
   double worst = 0;
   for (int i = 0; i < m; ++i)
     for (int j = 0; j < m; ++j) {
       const double sd = std::sqrt((M[i * m + i] * M[j * m + j] + M[i * m + j] * M[i * m + j]) / samples);
       worst = std::max(worst, std::fabs(C[i * m + j] - M[i * m + j]) / sd);
     }
-  std::printf("[ DP-FCM   ] Lanczos: %d samples, at most %d iterations, worst |C - M| = %.2f sigma\n", samples,
-              iterations, worst);
-  EXPECT_LT(worst, 4.5);
+  return worst;
+}
+
+// With the self-mobility scaling of the Lanczos operator (the default; D^(1/2) sqrt(D^(-1/2) M
+// D^(-1/2)) W has covariance M for any positive D) and without: translation above a wall; and
+// the 6N sample with rotations in a slit, heights near both walls so that D varies.
+TEST(DoublyPeriodicFCMMobility, BrownianSamplesHaveCovarianceM) {
+  for (const bool scaled : {true, false}) {
+    Mob::Parameters p;
+    p.scaleLanczosBySelfMobility = scaled;
+    MobilityRun run(Box::periodicXY(12, 12).bottomWall(0), {{0, 0, real(1.6)}, {real(2.1), real(0.4), real(2.5)}}, p);
+    const std::vector<double> M = run.matrix();
+    const int m = 6, samples = 3000;
+    std::vector<double> C(m * m, 0.0);
+    DeviceBuffer<Real3> u;
+    int iterations = 0;
+    for (int s = 0; s < samples; ++s) {
+      run.mobility.sampleSqrtMobility(99, std::uint64_t(s), u, nullptr);
+      iterations = std::max(iterations, run.mobility.report().lanczosIterations);
+      const std::vector<Real3> v = u.toHost();
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < m; ++j) C[i * m + j] += double((&v[i / 3].x)[i % 3]) * (&v[j / 3].x)[j % 3] / samples;
+    }
+    // 21 distinct entries at 4.5σ: a false alarm has probability ~1.4e-4 (deterministic here:
+    // fixed seed). A factor 2 in the scaling would be ~50σ off.
+    const double worst = worstCovarianceDeviation(M, C, m, samples);
+    std::printf("[ DP-FCM   ] Lanczos (%s): %d samples, at most %d iterations, worst |C - M| = %.2f sigma\n",
+                scaled ? "self-mobility scaled" : "unscaled", samples, iterations, worst);
+    EXPECT_LT(worst, 4.5) << (scaled ? "scaled" : "unscaled");
+  }
+  // 6N, rotations (m = 5), slit of height 5 with the two blobs 1.3 R_h from either wall.
+  MobilityRun run(Box::periodicXY(10, 10).slit(0, 5), {{0, 0, real(1.3)}, {real(2.3), real(0.4), real(3.7)}},
+                  torqueParameters(5));
+  const std::vector<double> M = run.matrix6();
+  const int m = 12, samples = 2000;
+  std::vector<double> C(m * m, 0.0);
+  DeviceBuffer<Real3> u, w;
+  for (int s = 0; s < samples; ++s) {
+    run.mobility.sampleSqrtMobility(98, std::uint64_t(s), u, &w);
+    const std::vector<Real3> U = u.toHost(), W = w.toHost();
+    std::vector<double> v;
+    for (const Real3& x : U) v.insert(v.end(), {double(x.x), double(x.y), double(x.z)});
+    for (const Real3& x : W) v.insert(v.end(), {double(x.x), double(x.y), double(x.z)});
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) C[i * m + j] += v[i] * v[j] / samples;
+  }
+  // 78 distinct entries at 4.8σ: a false alarm has probability ~1.2e-4.
+  const double worst = worstCovarianceDeviation(M, C, m, samples);
+  std::printf("[ DP-FCM   ] Lanczos with rotations in a slit (scaled): worst |C - M| = %.2f sigma\n", worst);
+  EXPECT_LT(worst, 4.8);
 }
 
 // ---- (g) RFD divergence ---------------------------------------------------------------------
 
+// Both estimators: addDivergence's central difference, and applyWithNoiseAndDrift's one-sided
+// difference that shares M(q) with M·F (velocity − M F, with a non-zero F so that the shared
+// product is exercised; kT = 1, no noise).
 TEST(DoublyPeriodicFCMMobility, RandomFiniteDifferenceGivesTheDivergence) {
   const double z = 2, eps = 0.05;
   const Box box = Box::periodicXY(12, 12).bottomWall(0);
   const double plus = MobilityRun(box, {{0, 0, real(z + eps)}}).self().z, minus = MobilityRun(box, {{0, 0, real(z - eps)}}).self().z;
   const double want = (plus - minus) / (2 * eps);  // (∇·M)_z = ∂μ_zz/∂z for one particle
-  MobilityRun run(box, {{0, 0, real(z)}});
-  const int samples = 2000;
-  double mean[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
-  for (int s = 0; s < samples; ++s) {
-    DeviceBuffer<Real3> drift(std::vector<Real3>{{0, 0, 0}});
-    run.mobility.addDivergence(7, std::uint64_t(s), drift);
-    const Real3 d = drift.toHost()[0];
-    for (int c = 0; c < 3; ++c) {
-      mean[c] += (&d.x)[c] / samples;
-      sq[c] += (&d.x)[c] * (&d.x)[c] / samples;
-    }
-  }
   const double mu0 = 1 / (6 * kPi);
-  std::printf("[ DP-FCM   ] RFD at z = %g: <D> = (%.2e, %.2e, %.4e), finite difference d mu_zz/dz = %.4e\n", z, mean[0],
-              mean[1], mean[2], want);
-  for (int c = 0; c < 3; ++c) {
-    const double se = std::sqrt((sq[c] - mean[c] * mean[c]) / samples);
-    const double expected = c == 2 ? want : 0;
-    // 5 standard errors of the sample mean, plus the finite-difference reference's own error
-    // (O(eps²) and the grid rebuilt at z ± eps: ~1e-3 of μ0).
-    EXPECT_LT(std::fabs(mean[c] - expected), 5 * se + 1e-3 * mu0) << "component " << c;
-  }
-  EXPECT_GT(want, 0.1 * mu0);  // the divergence is not trivially zero here
   // The analytic derivative of the Swan–Brady (RPY + Blake) perpendicular self mobility,
   // μ⊥/μ0 = 1 - 9/8 s + 1/2 s³ - 1/8 s⁵ (s = R/z): dμ⊥/dz = μ0 (9/8 R/z² - 3/2 R³/z⁴ + 5/8 R⁵/z⁶).
   // FCM blobs differ from RPY spheres near the wall (~1% in μ⊥ at z = 2 R, more in its slope) and
   // the periodic images of this L = 12 R box add to the slope: bounded at 5%.
   const double analytic = mu0 * (9.0 / 8 / (z * z) - 1.5 / std::pow(z, 4) + 5.0 / 8 / std::pow(z, 6));
-  std::printf("[ DP-FCM   ] d mu_perp/dz at z = %g: RFD %.4e, FCM finite difference %.4e, Swan-Brady %.4e\n", z, mean[2],
-              want, analytic);
-  EXPECT_NEAR(mean[2], analytic, 0.05 * analytic + 5 * std::sqrt((sq[2] - mean[2] * mean[2]) / samples));
+  EXPECT_GT(want, 0.1 * mu0);  // the divergence is not trivially zero here
+  MobilityRun run(box, {{0, 0, real(z)}});
+  const std::vector<Real3> force{{real(0.3), real(-0.2), real(-1.5)}};
+  const Real3 mf = run.apply(force)[0];
+  for (const bool shared : {false, true}) {
+    const int samples = 2000;
+    double mean[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
+    for (int s = 0; s < samples; ++s) {
+      Real3 d;
+      if (shared) {
+        DeviceBuffer<Real3> f(force), u;
+        run.mobility.applyWithNoiseAndDrift(f, nullptr, 0, 1, 7, std::uint64_t(s), u, nullptr);
+        d = u.toHost()[0] - mf;
+      } else {
+        DeviceBuffer<Real3> drift(std::vector<Real3>{{0, 0, 0}});
+        run.mobility.addDivergence(7, std::uint64_t(s), drift);
+        d = drift.toHost()[0];
+      }
+      for (int c = 0; c < 3; ++c) {
+        mean[c] += (&d.x)[c] / samples;
+        sq[c] += (&d.x)[c] * (&d.x)[c] / samples;
+      }
+    }
+    const char* what = shared ? "one-sided, shared M(q)" : "central";
+    std::printf("[ DP-FCM   ] RFD (%s) at z = %g: <D> = (%.2e, %.2e, %.4e), finite difference d mu_zz/dz = %.4e, "
+                "Swan-Brady %.4e\n", what, z, mean[0], mean[1], mean[2], want, analytic);
+    for (int c = 0; c < 3; ++c) {
+      const double se = std::sqrt((sq[c] - mean[c] * mean[c]) / samples);
+      const double expected = c == 2 ? want : 0;
+      // 5 standard errors of the sample mean, plus the finite-difference reference's own error
+      // (O(eps²) and the grid rebuilt at z ± eps: ~1e-3 of μ0); with the shared product also the
+      // float rounding of M(q)·(F − W̃/δ) (~1e-6 of its 1/δ scale: ~1e-3 of μ0 in float).
+      const double extra = shared && !inDouble ? 2e-3 * mu0 : 0;
+      EXPECT_LT(std::fabs(mean[c] - expected), 5 * se + 1e-3 * mu0 + extra) << what << " component " << c;
+    }
+    EXPECT_NEAR(mean[2], analytic, 0.05 * analytic + 5 * std::sqrt((sq[2] - mean[2] * mean[2]) / samples)) << what;
+  }
 }
 
 // ---- (h) bad input -----------------------------------------------------------------------------
@@ -685,13 +739,6 @@ TEST(DoublyPeriodicFCMMobility, RejectsBadInput) {
 }
 
 // ---- (i) rotations --------------------------------------------------------------------------
-
-Mob::Parameters torqueParameters(int m = 6) {
-  Mob::Parameters p;
-  p.torques = true;
-  p.support = m;
-  return p;
-}
 
 TEST(ChebyshevSpreading, TorqueSpreadingIsTheCurlOfTheImagedDipoleEnvelope) {
   // S_τ τ = ½ ∇_x Δ^W_D(x_g − r) × τ against a brute-force evaluation with central differences of

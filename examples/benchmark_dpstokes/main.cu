@@ -11,12 +11,15 @@
 //  * time_sample_s: one √M·W by Lanczos (lanczos_iterations of M·[F, T] each);
 //  * time_step_s:   one BrownianHydrodynamics step (kT = 1, dt = 1e-3): forces (gravity, soft
 //                   pair and wall repulsion, and a torque about y with torques), M·[F, T], √M·W,
-//                   the RFD drift (two more M·W), the update;
+//                   the RFD drift (one more M·W: DoublyPeriodicFCMMobility::applyWithNoiseAndDrift
+//                   shares M(q) with M·F), the update;
 //  * memory_bytes:  memory::bytesInUse() after the timed calls (on CUDA the GPU's used memory);
 // each the mean over --reps calls after two warm-up calls, synchronised on the System stream.
 // Heights: uniform in [1.2, 4] R_h above the wall (the roller layers sit at ~1.5 and ~3 R_h).
 //   benchmark_dpstokes [--min-n 8000] [--max-n 1000000] [--lanczos-tolerance 1e-3] [--reps 5]
 //                      [--geometry both|bottom_wall|slit] [--kernel both|forces|forces_torques]
+//                      [--lanczos-scaling self_mobility|none]
+// (--lanczos-scaling none: Lanczos on M itself instead of D^(-1/2) M D^(-1/2), to compare iterations.)
 #include <stokesian.h>
 
 #include <cmath>
@@ -44,12 +47,14 @@ std::vector<Real3> gaussianVectors(long n, unsigned seed) {
 
 int main(int argc, char** argv) {
   System system(argc, argv);
-  system.requireOnlyOptions({"--min-n", "--max-n", "--lanczos-tolerance", "--reps", "--geometry", "--kernel"});
+  system.requireOnlyOptions(
+      {"--min-n", "--max-n", "--lanczos-tolerance", "--reps", "--geometry", "--kernel", "--lanczos-scaling"});
   const std::string geometries = system.option("--geometry", "both", {"both", "bottom_wall", "slit"});
   const std::string kernels = system.option("--kernel", "both", {"both", "forces", "forces_torques"});
   const long minN = system.option("--min-n", 8000L), maxN = system.option("--max-n", 1000000L);
   const double lanczosTolerance = system.option("--lanczos-tolerance", 1e-3);
   const int reps = system.option("--reps", 5);
+  const std::string scaling = system.option("--lanczos-scaling", "self_mobility", {"self_mobility", "none"});
   for (const std::string geometry : {"bottom_wall", "slit"}) {
     if (geometries != "both" && geometries != geometry) continue;
     for (const bool torques : {false, true}) {
@@ -72,6 +77,7 @@ int main(int argc, char** argv) {
           mp.support = torques ? 6 : 4;  // Table III
           mp.torques = torques;
           mp.lanczosTolerance = lanczosTolerance;
+          mp.scaleLanczosBySelfMobility = scaling == "self_mobility";
           BrownianHydrodynamics bd(particles, DoublyPeriodicFCMMobility(mp), {box, real(1e-3), real(1), real(1)});
           SoftRepulsion::Parameters sp;
           sp.strength = 8;  // 8 kT, b = 0.04 R_h: the rollers' steric repulsion (reading guide §6)
@@ -105,10 +111,10 @@ int main(int argc, char** argv) {
           const double sample = timer.seconds() / reps;
           const DoublyPeriodicFCMMobility::Chosen& c = dp.chosen();
           std::printf("{\"what\":\"dpstokes\",\"geometry\":\"%s\",\"kernel\":\"%s\",\"N\":%ld,\"L\":%.2f,\"H\":%.4f,"
-                      "\"lanczos_tolerance\":%.1e,\"reps\":%d,\"time_mf_s\":%.6e,\"time_sample_s\":%.6e,"
+                      "\"lanczos_tolerance\":%.1e,\"lanczos_scaling\":\"%s\",\"reps\":%d,\"time_mf_s\":%.6e,\"time_sample_s\":%.6e,"
                       "\"time_step_s\":%.6e,\"lanczos_iterations\":%.2f,\"grid\":[%d,%d,%d],\"support\":%d,"
                       "\"beta_over_m\":%.4f,\"memory_bytes\":%.4e,\"backend\":\"%s\",\"real\":\"%s\",\"gpu\":\"%s\"}\n",
-                      geometry.c_str(), kernel.c_str(), n, double(L), c.height, lanczosTolerance, reps, mf, sample, step,
+                      geometry.c_str(), kernel.c_str(), n, double(L), c.height, lanczosTolerance, scaling.c_str(), reps, mf, sample, step,
                       iterations / reps, c.grid.x, c.grid.y, c.grid.z, c.support, c.betaX / c.support,
                       double(memory::bytesInUse()), backendName, sizeof(real) == 4 ? "float" : "double",
                       system.deviceName().c_str());

@@ -1,11 +1,11 @@
 #pragma once
 // Euler–Maruyama Brownian dynamics with hydrodynamic interactions, over any Mobility:
 //   dr = [u∞(r) + M F + kT ∇·M] dt + sqrt(2 kT dt) M^{1/2} W,
-// with M F + sqrt(2 kT/dt) M^{1/2} W from one Mobility::applyWithNoise call,
+// with M F + sqrt(2 kT/dt) M^{1/2} W + kT ∇·M from one Mobility::applyWithNoiseAndDrift call,
 // and, for solvers with torques, the rotational analogue
 //   dθ = [Ω∞ + (M [F; τ])_Ω + kT Σ_j ∂_{r_j}·M^{ΩF}_{ij}] dt + sqrt(2 kT dt) (M^{1/2} W)_Ω
-// (rotation vector dθ applied by quaternion; the rotational drift from Mobility::addDivergence's
-// angularDrift: for spheres M does not depend on orientation), where M^{1/2} W is the solver's sample of
+// (rotation vector dθ applied by quaternion; for spheres M does not depend on orientation, so the
+// rotational Itô drift is that sum alone), where M^{1/2} W is the solver's sample of
 // covariance M (Mobility.h's unit-scaling convention) and ∇·M its divergence (zero for RPY in
 // free space and in periodic boxes). StochasticTrapezoidal.h is the predictor–corrector
 // alternative (second order in the deterministic part).
@@ -15,7 +15,6 @@
 
 #include "Integrator/Integrator.h"
 #include "Interactor/Mobility.h"
-#include "utils/Buffer.h"
 
 namespace stokesian {
 
@@ -32,7 +31,6 @@ class BrownianHydrodynamics : public Integrator {
 
  private:
   std::shared_ptr<Mobility> mobility_;
-  DeviceBuffer<Real3> drift_, angularDrift_;
 };
 
 }  // namespace stokesian

@@ -22,4 +22,23 @@ void Mobility::applyWithNoise(const DeviceBuffer<Real3>& forces, const DeviceBuf
   if (rotation) algorithms::addScaled(angularVelocities->data(), angularNoise_.data(), noiseAmplitude, n, stream);
 }
 
+void Mobility::applyWithNoiseAndDrift(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>* torques,
+                                      real noiseAmplitude, real driftScale, std::uint64_t seed, std::uint64_t step,
+                                      DeviceBuffer<Real3>& velocities, DeviceBuffer<Real3>* angularVelocities) {
+  applyWithNoise(forces, torques, noiseAmplitude, seed, step, velocities, angularVelocities);
+  if (driftScale == 0 || !hasDivergence()) return;
+  const Stream& stream = particles_->system().stream();
+  const bool rotation = hasTorques() && angularVelocities != nullptr;
+  const int n = int(velocities.size());
+  drift_.resize(n);
+  drift_.fillZero(stream);
+  if (rotation) {
+    angularDrift_.resize(n);
+    angularDrift_.fillZero(stream);
+  }
+  addDivergence(seed, step, drift_, rotation ? &angularDrift_ : nullptr);
+  algorithms::addScaled(velocities.data(), drift_.data(), driftScale, n, stream);
+  if (rotation) algorithms::addScaled(angularVelocities->data(), angularDrift_.data(), driftScale, n, stream);
+}
+
 }  // namespace stokesian

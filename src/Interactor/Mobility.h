@@ -11,7 +11,10 @@
 //  * arrays are ParticleData's, in storage order; all work is queued on the System stream.
 //  * applyWithNoise() is M·F + c M^{1/2}W in one call, the product of a Brownian step, so that a
 //    solver can share work between the two (PSE does both wave-space parts in one grid pass);
-//    the default composes apply() and sampleSqrtMobility() and gives exactly their sum.
+//    the default composes apply() and sampleSqrtMobility() and gives exactly their sum;
+//  * applyWithNoiseAndDrift() adds driftScale ∇·M to that: the whole Euler–Maruyama velocity,
+//    so that a random-finite-difference divergence can share the product M(q)·W with M·F (DP-FCM);
+//    the default adds addDivergence()'s estimate.
 // A call sequence per step: setConfiguration(), then any number of apply/sample/divergence.
 #include <cstdint>
 #include <string>
@@ -52,6 +55,14 @@ class Mobility {
   virtual void applyWithNoise(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>* torques,
                               real noiseAmplitude, std::uint64_t seed, std::uint64_t step,
                               DeviceBuffer<Real3>& velocities, DeviceBuffer<Real3>* angularVelocities);
+  // applyWithNoise() plus driftScale times an estimate of ∇·M (and of the rotational drift where
+  // hasTorques() and angularVelocities is non-null), keyed on (seed, step) like addDivergence():
+  // with driftScale = kT, the Itô velocity of a Brownian step. Only the mean of the drift part is
+  // prescribed (its estimator may differ from addDivergence()'s); driftScale = 0, or a solver
+  // without divergence, is applyWithNoise().
+  virtual void applyWithNoiseAndDrift(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>* torques,
+                                      real noiseAmplitude, real driftScale, std::uint64_t seed, std::uint64_t step,
+                                      DeviceBuffer<Real3>& velocities, DeviceBuffer<Real3>* angularVelocities);
   // Adds ∇·M to `drift` (drift_i += Σ_j ∂_{r_j}·M^{UF}_{ij}; the Itô drift of the positions is kT
   // times it). When hasTorques() and angularDrift is non-null, also adds the rotational drift
   // angularDrift_i += Σ_j ∂_{r_j}·M^{ΩF}_{ij}: for spheres M does not depend on the orientations,
@@ -69,6 +80,7 @@ class Mobility {
 
  private:
   DeviceBuffer<Real3> noise_, angularNoise_;  // the default applyWithNoise's sample
+  DeviceBuffer<Real3> drift_, angularDrift_;  // the default applyWithNoiseAndDrift's divergence
 };
 
 }  // namespace stokesian

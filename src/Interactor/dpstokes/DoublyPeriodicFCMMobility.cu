@@ -83,6 +83,47 @@ struct CopyReal3 {
   SK_HD void operator()(int i) const { out[i] = in[i]; }
 };
 
+// The diagonal D^(1/2) of the Lanczos scaling (DoublyPeriodicFCMMobility.h): per particle the square
+// roots of its Rotne–Prager–Blake self mobilities (Swan & Brady 2007) at its height, (∥, ∥, ⊥), the
+// translational ones in `translational`, the rotational ones in `rotational` (nullptr: none). A slit
+// multiplies the two walls' factors. Heights below R_h are clamped to R_h, where all four factors
+// are still positive (1/2, 1/4, 49/64, 29/32).
+struct WallSelfMobility {
+  const Real3* r;
+  bool bottom, top;
+  real zBottom, zTop, radius, mu0, rotationalMu0;
+  Real3* translational;
+  Real3* rotational;
+  SK_HD void operator()(int i) const {
+    const real z = r[i].z;
+    const real hb = z - zBottom, ht = zTop - z;
+    const real sb = bottom ? radius / (hb > radius ? hb : radius) : real(0);
+    const real st = top ? radius / (ht > radius ? ht : radius) : real(0);
+    const auto parallel = [](real s) { return 1 - real(9.0 / 16) * s + real(1.0 / 8) * s * s * s - real(1.0 / 16) * s * s * s * s * s; };
+    const auto normal = [](real s) { return 1 - real(9.0 / 8) * s + real(0.5) * s * s * s - real(1.0 / 8) * s * s * s * s * s; };
+    const real tp = sqrt(mu0 * parallel(sb) * parallel(st)), tn = sqrt(mu0 * normal(sb) * normal(st));
+    translational[i] = {tp, tp, tn};
+    if (rotational) {
+      const auto rotParallel = [](real s) { return 1 - real(15.0 / 64) * s * s * s; };
+      const auto rotNormal = [](real s) { return 1 - real(3.0 / 32) * s * s * s; };
+      const real rp = sqrt(rotationalMu0 * rotParallel(sb) * rotParallel(st));
+      const real rn = sqrt(rotationalMu0 * rotNormal(sb) * rotNormal(st));
+      rotational[i] = {rp, rp, rn};
+    }
+  }
+};
+// out_i = a_i ⊙ s_i (multiply) or a_i ⊘ s_i (divide), componentwise; out may be a.
+struct ScaleComponentwise {
+  const Real3* a;
+  const Real3* s;
+  bool divide;
+  Real3* out;
+  SK_HD void operator()(int i) const {
+    const Real3 v = a[i], f = s[i];
+    out[i] = divide ? Real3{v.x / f.x, v.y / f.y, v.z / f.z} : Real3{v.x * f.x, v.y * f.y, v.z * f.z};
+  }
+};
+
 // out_i = r_i + s W_i
 struct Displace {
   const Real3* r;
@@ -90,6 +131,14 @@ struct Displace {
   real s;
   Real3* out;
   SK_HD void operator()(int i) const { out[i] = r[i] + s * w[i]; }
+};
+// out_i = f_i − c W_i
+struct SubtractScaled {
+  const Real3* f;
+  const Real3* w;
+  real c;
+  Real3* out;
+  SK_HD void operator()(int i) const { out[i] = f[i] - c * w[i]; }
 };
 // drift_i += c (a_i − b_i)
 struct AddScaledDifference {
@@ -410,24 +459,43 @@ void DoublyPeriodicFCMMobility::sampleSqrtMobility(std::uint64_t seed, std::uint
               NormalNoise{seed, step, RandomPurpose::MobilityNoise, p.ids().data(), noise_.data(),
                           rot ? noise_.data() + n : nullptr},
               stream);
-  // Real3 is three contiguous reals: the Krylov vectors alias the particle arrays.
   const Real3* positions = p.positions().data();
-  const auto matvec = [this, positions, rot, n](const real* in, real* out) {
+  const int dofs = blocks * n;  // Real3 entries of a Krylov vector
+  const bool scaled = parameters_.scaleLanczosBySelfMobility;
+  if (scaled) {
+    lanczosScale_.resize(dofs);
+    scaledInput_.resize(dofs);
+    const double a = chosen_.radius, mu0 = 1 / (6 * pi * double(viscosity_) * a);
+    parallelFor(n,
+                WallSelfMobility{positions, box_.hasBottomWall(), box_.hasTopWall(), real(box_.zBottom()),
+                                 real(box_.zTop()), real(a), real(mu0), real(mu0 * 0.75 / (a * a)),
+                                 lanczosScale_.data(), rot ? lanczosScale_.data() + n : nullptr},
+                stream);
+  }
+  // Real3 is three contiguous reals: the Krylov vectors alias the particle arrays. Scaled: the
+  // matvec is D^(-1/2) M D^(-1/2) (header).
+  const auto matvec = [this, positions, rot, n, dofs, scaled, &stream](const real* in, real* out) {
     const Real3* a = reinterpret_cast<const Real3*>(in);
     Real3* b = reinterpret_cast<Real3*>(out);
+    if (scaled) {
+      parallelFor(dofs, ScaleComponentwise{a, lanczosScale_.data(), true, scaledInput_.data()}, stream);
+      a = scaledInput_.data();
+    }
     applyAt(positions, a, rot ? a + n : nullptr, b, rot ? b + n : nullptr);
+    if (scaled) parallelFor(dofs, ScaleComponentwise{b, lanczosScale_.data(), true, b}, stream);
   };
-  LanczosSqrt::Result r;
+  Real3* sample = velocities.data();
   if (rot) {
     sample_.resize(2 * std::size_t(n));
-    r = lanczos_->compute(matvec, reinterpret_cast<const real*>(noise_.data()),
-                          reinterpret_cast<real*>(sample_.data()));
+    sample = sample_.data();
+  }
+  const LanczosSqrt::Result r =
+      lanczos_->compute(matvec, reinterpret_cast<const real*>(noise_.data()), reinterpret_cast<real*>(sample));
+  if (scaled) parallelFor(dofs, ScaleComponentwise{sample, lanczosScale_.data(), false, sample}, stream);
+  if (rot) {
     angularVelocities->resize(n);
     parallelFor(n, CopyReal3{sample_.data(), velocities.data()}, stream);
     parallelFor(n, CopyReal3{sample_.data() + n, angularVelocities->data()}, stream);
-  } else {
-    r = lanczos_->compute(matvec, reinterpret_cast<const real*>(noise_.data()),
-                          reinterpret_cast<real*>(velocities.data()));
   }
   report_.lanczosIterations = r.iterations;
   report_.lanczosRelativeChange = r.relativeChange;
@@ -467,6 +535,38 @@ void DoublyPeriodicFCMMobility::addDivergence(std::uint64_t seed, std::uint64_t 
   applyAt(shifted_.data(), noise_.data(), nullptr, minus, minusAngular);
   parallelFor(n, AddScaledDifference{plus, minus, real(1) / delta, drift.data()}, stream);
   if (rot) parallelFor(n, AddScaledDifference{plusAngular, minusAngular, real(1) / delta, angularDrift->data()}, stream);
+}
+
+void DoublyPeriodicFCMMobility::applyWithNoiseAndDrift(const DeviceBuffer<Real3>& forces,
+                                                       const DeviceBuffer<Real3>* torques, real noiseAmplitude,
+                                                       real driftScale, std::uint64_t seed, std::uint64_t step,
+                                                       DeviceBuffer<Real3>& velocities,
+                                                       DeviceBuffer<Real3>* angularVelocities) {
+  if (driftScale == 0) return applyWithNoise(forces, torques, noiseAmplitude, seed, step, velocities, angularVelocities);
+  require(configured_, "DoublyPeriodicFCMMobility::applyWithNoiseAndDrift before setConfiguration");
+  ParticleData& p = *particles_;
+  const int n = p.size();
+  require(int(forces.size()) == n, "DoublyPeriodicFCMMobility::applyWithNoiseAndDrift: ", forces.size(),
+          " forces for ", n, " particles");
+  const Stream& stream = p.system().stream();
+  const bool rot = parameters_.torques && angularVelocities != nullptr;
+  // W̃ is addDivergence's (RandomPurpose::MobilityDivergence), independent of the sample's W.
+  rfdNoise_.resize(n);
+  combinedForces_.resize(n);
+  shifted_.resize(n);
+  scratch_.resize((rot ? 2 : 1) * std::size_t(n));
+  parallelFor(n, NormalNoise{seed, step, RandomPurpose::MobilityDivergence, p.ids().data(), rfdNoise_.data(), nullptr},
+              stream);
+  const real delta = real(rfdStep() * chosen_.radius), c = driftScale / delta;
+  // M(q) [F − (kT/δ) W̃; τ] + noise, then + (kT/δ) M(q + δW̃) [W̃; 0] (header).
+  parallelFor(n, SubtractScaled{forces.data(), rfdNoise_.data(), c, combinedForces_.data()}, stream);
+  applyWithNoise(combinedForces_, torques, noiseAmplitude, seed, step, velocities, angularVelocities);
+  Real3* plus = scratch_.data();
+  Real3* plusAngular = rot ? scratch_.data() + n : nullptr;
+  parallelFor(n, Displace{p.positions().data(), rfdNoise_.data(), delta, shifted_.data()}, stream);
+  applyAt(shifted_.data(), rfdNoise_.data(), nullptr, plus, plusAngular);
+  algorithms::addScaled(velocities.data(), plus, c, n, stream);
+  if (rot) algorithms::addScaled(angularVelocities->data(), plusAngular, c, n, stream);
 }
 
 }  // namespace stokesian

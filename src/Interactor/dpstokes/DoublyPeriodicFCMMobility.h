@@ -46,10 +46,30 @@
 // Brownian sample: √M W by LanczosSqrt (utils/Lanczos.h) with apply() as the matvec, W ~ N(0, I)
 // from Philox RandomPurpose::MobilityNoise keyed on (seed, step, particle id): covariance M, unit
 // scaling (Mobility.h). M is SPD up to the solver's discretisation (symmetry to ~1e-5 measured).
+// Diagonal scaling (Parameters::scaleLanczosBySelfMobility, on by default): Lanczos runs on
+//     M̃ = D^(-1/2) M D^(-1/2)   and the sample is   D^(1/2) sqrt(M̃) W,
+// whose covariance D^(1/2) M̃ D^(1/2) = M is exact for any positive diagonal D; D only decides how
+// fast Lanczos converges (Ando et al. 2012 converge with the condition number, and near a wall the
+// self mobility alone spans a factor 4 in μ⊥ between heights R_h and 4 R_h). D holds each
+// particle's Rotne–Prager–Blake self mobility at its height (Swan & Brady, Phys. Fluids 19, 113306
+// (2007); the references of test_dp_fcm_mobility): with s = R_h / h (h ≥ R_h clamped),
+//     μ∥ = μ0 (1 − 9/16 s + 1/8 s³ − 1/16 s⁵),   μ⊥ = μ0 (1 − 9/8 s + 1/2 s³ − 1/8 s⁵),   μ0 = 1/(6πηR_h),
+//     rotation: μ∥ʳ = μ0ʳ (1 − 15/64 s³),  μ⊥ʳ = μ0ʳ (1 − 3/32 s³),   μ0ʳ = 1/(8πηR_h³),
+// in a slit the product of the two walls' factors (an approximation; any positive D is exact).
+// The stopping rule then measures the relative change of sqrt(M̃) W. In benchmark_dpstokes's roller
+// layer (N = 8192, heights 1.2–4 R_h, tolerance 1e-3) it saves little: iterations 9 → 8 above a
+// wall (w = 4), 8 → 8 with rotations (w = 6), 7 → 7 and 7 → 6 in the slit: there the condition
+// number comes from collective modes more than from the heights. It costs two scalings per matvec.
 // Divergence (Sec. V B, footnote 54, Ref. 35): random finite differences,
 //     ∇·M ≈ (1/δ) [M(q + δW/2) − M(q − δW/2)] W,   W ~ N(0, I) (RandomPurpose::MobilityDivergence),
 // an unbiased-to-O(δ²) one-sample estimate (two extra solves); δ = 1e-3 R_h in float (the
-// difference then keeps ~3 digits of the 6–7 of M·W), 1e-5 R_h in double.
+// difference then keeps ~3 digits of the 6–7 of M·W), 1e-5 R_h in double. In a Brownian step
+// (applyWithNoiseAndDrift) the one-sided difference shares M(q) with M·F:
+//     M F + c √M W + kT ∇·M ≈ M(q) [F − (kT/δ) W̃] + c √M W + (kT/δ) M(q + δW̃) W̃,
+// one extra solve instead of two, and as unbiased: expanding M(q + δW̃) in δ, the expectation
+// (1/δ) E[(M(q + δW̃) − M(q)) W̃] is ∇·M + O(δ²), because the O(δ) term is a third moment of the
+// Gaussian W̃ and vanishes (the paper's Ref. 35 uses the central form; this one-sided use is derived
+// here). Its per-sample spread is the central form's to leading order, (W̃·∇)M W̃.
 //
 // Rotations (Parameters::torques; hasTorques() then true): [U; Ω] = M [F; τ] with (Eqs. (7), (11), (58))
 //     f = Σ_j F_j Δ^W_M(x − r_j) + ½ ∇ × (τ_j Δ^W_D(x − r_j)),   Ω_j = ½ ∫ (∇ × u) Δ^W_D(x − r_j) dx,
@@ -99,6 +119,7 @@ class DoublyPeriodicFCMMobility : public Mobility {
     double zResolution = 1;        // Chebyshev midplane spacing h_x / zResolution (step 4), in [1, 8]
     double lanczosTolerance = 1e-3;  // of the Brownian sample
     int maxLanczosIterations = 100;
+    bool scaleLanczosBySelfMobility = true;  // Lanczos on D^(-1/2) M D^(-1/2) (see above)
     bool torques = false;          // rotations: Table I dipole kernel, hasTorques() true
   };
   struct Chosen {
@@ -137,6 +158,11 @@ class DoublyPeriodicFCMMobility : public Mobility {
   // angularDrift non-null, angularDrift += the Ω rows of the same difference (else ignored).
   void addDivergence(std::uint64_t seed, std::uint64_t step, DeviceBuffer<Real3>& drift,
                      DeviceBuffer<Real3>* angularDrift = nullptr) override;
+  // M F + noiseAmplitude √M W + driftScale ∇·M with the one-sided RFD sharing M(q) (see above):
+  // one M·F, one Lanczos sample, one displaced solve.
+  void applyWithNoiseAndDrift(const DeviceBuffer<Real3>& forces, const DeviceBuffer<Real3>* torques,
+                              real noiseAmplitude, real driftScale, std::uint64_t seed, std::uint64_t step,
+                              DeviceBuffer<Real3>& velocities, DeviceBuffer<Real3>* angularVelocities) override;
   MobilityReport report() const override { return report_; }
 
   const Parameters& parameters() const { return parameters_; }
@@ -180,6 +206,8 @@ class DoublyPeriodicFCMMobility : public Mobility {
   DeviceBuffer<real> nodeZ_, weights_;
   DeviceBuffer<real> force_, velocity_;  // 3 grids each
   DeviceBuffer<Real3> noise_, shifted_, scratch_, sample_;
+  DeviceBuffer<Real3> lanczosScale_, scaledInput_;  // D^(1/2) per dof and the matvec's D^(-1/2) input
+  DeviceBuffer<Real3> rfdNoise_, combinedForces_;   // W̃ and F − (kT/δ) W̃ of applyWithNoiseAndDrift
   std::unique_ptr<LanczosSqrt> lanczos_;
 };
 
