@@ -30,20 +30,20 @@ fi
 # Every JSON line goes to one file per stage (the device tool returns at most 8 files). Each
 # benchmark has a time cap, so that one slow case cannot eat the whole device session.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  # Caps sum to ~490 s; ordered by what the open issues lack (#5 the SE table from 1e5 to 1e6, one
-  # call per tolerance so that the 1e-4 rows at 1e6 get their own cap; #4 the DP-FCM tables at
-  # w = 4, w = 6 and the slit to 1e6, and w = 4 at 1e6 without the Lanczos scaling to compare
-  # iterations), so a call cut short still brings the first ones back. The small-N rows and the
+  # Caps sum to ~490 s; ordered by what the open issues lack (#4 the DP-FCM tables at w = 4, w = 6
+  # and the slit to 1e6, and w = 4 at 1e6 without the Lanczos scaling to compare iterations; #5
+  # the SE table from 1e5 to 1e6, one call per tolerance so that the 1e-4 rows at 1e6 get their
+  # own cap), so a call cut short still brings the first ones back. The small-N rows and the
   # other benchmarks (PSE, SEASD, lubrication, BD, pair forces) are the sweeps stage's.
-  for tolerance in 1e-3 1e-4; do
-    [ -x "$build/examples/benchmark_se_fts" ] && timeout 150 "$build/examples/benchmark_se_fts" --min-n 100000 \
-      --max-n 1000000 --tolerance "$tolerance" --reps 2 --max-reference-n 0 --log-level warning 2>/dev/null |
-      tee -a "$out/benchmarks.json"
-  done
   for args in "--geometry bottom_wall --kernel forces --min-n 100000:50" \
               "--geometry bottom_wall --kernel forces_torques --min-n 400000:50" "--geometry slit --min-n 100000:60" \
               "--geometry bottom_wall --kernel forces --min-n 900000 --lanczos-scaling none:25"; do
     timeout "${args##*:}" "$build/examples/benchmark_dpstokes" ${args%:*} 2>/dev/null | tee -a "$out/benchmarks.json"
+  done
+  for tolerance in 1e-3 1e-4; do
+    [ -x "$build/examples/benchmark_se_fts" ] && timeout 150 "$build/examples/benchmark_se_fts" --min-n 100000 \
+      --max-n 1000000 --tolerance "$tolerance" --reps 2 --max-reference-n 0 --log-level warning 2>/dev/null |
+      tee -a "$out/benchmarks.json"
   done
 fi
 pse=$build/examples/benchmark_pse
