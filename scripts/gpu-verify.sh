@@ -4,7 +4,8 @@
 #   bash scripts/gpu-verify.sh "$OUT" [all|tests|benchmarks|sweeps]
 # (on the offline GPU machine first `source .devdeps/env.sh`, see ../shared/device/README.md).
 # The stages let scarce GPU time be split over calls to one warm machine: the build folder
-# ($STOKESIAN_GPU_BUILD, default build-gpu) is reused when it is already there.
+# ($STOKESIAN_GPU_BUILD, default build-gpu) is reused when it is already there, and
+# $STOKESIAN_GPU_TARGETS (below) builds only what a stage runs.
 #   tests:      configure, build, ctest
 #   benchmarks: the large-N rows the open issues need: benchmark_se_fts 1e5-1e6 (#5),
 #               _dpstokes at w = 4, w = 6 and the slit, and w = 4 without the Lanczos scaling (#4)
@@ -22,7 +23,10 @@ nvidia-smi -L
 cmake -S . -B "$build" -G Ninja -DSTOKESIAN_BACKEND=cuda -DCMAKE_CUDA_ARCHITECTURES=90 \
       -DCMAKE_BUILD_TYPE=Release > "$out/cmake.log" 2>&1 || { tail -20 "$out/cmake.log"; exit 1; }
 build=$(cd "$build" && pwd)
-cmake --build "$build" --parallel > "$out/build.log" 2>&1 || { grep -B2 -A8 error "$out/build.log" | head -60; exit 1; }
+# STOKESIAN_GPU_TARGETS (e.g. "benchmark_dpstokes benchmark_se_fts") limits the build to those
+# targets, so that a cold machine reaches the benchmarks sooner; the default builds everything.
+cmake --build "$build" --parallel ${STOKESIAN_GPU_TARGETS:+--target $STOKESIAN_GPU_TARGETS} > "$out/build.log" 2>&1 ||
+  { grep -B2 -A8 error "$out/build.log" | head -60; exit 1; }
 if [ "$stage" = all ] || [ "$stage" = tests ]; then
   ctest --test-dir "$build" --output-on-failure --parallel 12 --timeout 400 > "$out/ctest.log" 2>&1
   grep -E "tests passed|tests failed|Failed|\*\*\*" "$out/ctest.log" | tail -30
