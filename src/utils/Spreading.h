@@ -285,6 +285,36 @@ struct PortableInterpolate {
 constexpr int tunedWarpsPerBlock = 8;
 constexpr unsigned fullWarp = 0xffffffffu;
 
+// Lane `lane`'s point (ii, jj, kk) of a warp's sweep over a Px × Py × Pz support block, x fastest:
+// at step s the lane holds t = 32 s + lane = ii + Px (jj + Py kk). advance() moves all three by
+// 32 points as a mixed-radix addition (32 = rowStep rows + nodeStep nodes, rowStep = planeStep
+// planes + rowInPlaneStep rows): Px and Py are runtime values, and two integer divisions per point
+// would cost as much as the rest of the index math. Past the end kk may exceed Pz − 1.
+struct WarpSupportCursor {
+  int ii, jj, kk;
+  int Px, Py, nodeStep, rowInPlaneStep, planeStep;
+  __device__ __forceinline__ WarpSupportCursor(int px, int py, int lane)
+      : ii(lane % px), jj((lane / px) % py), kk(lane / (px * py)), Px(px), Py(py) {
+    const int rowStep = 32 / px;
+    nodeStep = 32 - rowStep * px;
+    planeStep = rowStep / py;
+    rowInPlaneStep = rowStep - planeStep * py;
+  }
+  __device__ __forceinline__ void advance() {
+    ii += nodeStep;
+    jj += rowInPlaneStep;
+    kk += planeStep;
+    if (ii >= Px) {
+      ii -= Px;
+      ++jj;
+    }
+    if (jj >= Py) {
+      jj -= Py;
+      ++kk;
+    }
+  }
+};
+
 // Visits the support of the particle at r with the 32 lanes of one warp: visit(node, weight) for the
 // points t = lane, lane + 32, ... of the P_x P_y P_z block, x fastest (t = ii + P_x (jj + P_y kk)),
 // so that neighbouring lanes touch neighbouring nodes of a row (coalesced accesses). The support,
@@ -317,38 +347,22 @@ __device__ __forceinline__ void forEachSupportNodeWarp(const Grid& grid, const T
     rowFirstWrapped = Grid::wrap(rowFirst, n.x);
     rowOffset = Grid::wrap(j0 + lane, n.y) * n.x;
   }
-  // (ii, jj, kk) of t, advanced by 32 points per step as a mixed-radix addition (32 = rowStep rows +
-  // nodeStep nodes, rowStep = planeStep planes + rowInPlaneStep rows): P_x and P_y are runtime
-  // values, and two integer divisions per point would cost as much as the rest of the index math.
-  int ii = lane % Px, jj = (lane / Px) % Py, kk = lane / (Px * Py);
-  const int rowStep = 32 / Px, nodeStep = 32 - rowStep * Px;
-  const int planeStep = rowStep / Py, rowInPlaneStep = rowStep - planeStep * Py;
   const int total = Px * Py * Pz;
-  for (int base = 0; base < total; base += 32) {
+  WarpSupportCursor t(Px, Py, lane);
+  for (int base = 0; base < total; base += 32, t.advance()) {
     // Lanes past the end (t >= total) may have kk >= P_z: clamp so they read a real lane's value.
-    const int plane = min(kk, Pz - 1);
+    const int plane = min(t.kk, Pz - 1);
     const real wz = __shfl_sync(fullWarp, planeWeight, plane);
     const int zOffset = __shfl_sync(fullWarp, planeOffset, plane);
-    const real wy = __shfl_sync(fullWarp, rowWeight, jj);
-    const real cx = __shfl_sync(fullWarp, rowCentre, jj);
-    const int i0 = __shfl_sync(fullWarp, rowFirst, jj);
-    const int i0w = __shfl_sync(fullWarp, rowFirstWrapped, jj);
-    const int yOffset = __shfl_sync(fullWarp, rowOffset, jj);
+    const real wy = __shfl_sync(fullWarp, rowWeight, t.jj);
+    const real cx = __shfl_sync(fullWarp, rowCentre, t.jj);
+    const int i0 = __shfl_sync(fullWarp, rowFirst, t.jj);
+    const int i0w = __shfl_sync(fullWarp, rowFirstWrapped, t.jj);
+    const int yOffset = __shfl_sync(fullWarp, rowOffset, t.jj);
     if (base + lane < total) {
-      int iw = i0w + ii;
+      int iw = i0w + t.ii;
       if (iw >= n.x) iw -= n.x;
-      visit(zOffset + yOffset + iw, wz * (wy * kernel.x(h.x * (real(i0 + ii) - cx))), ii, jj, kk);
-    }
-    ii += nodeStep;
-    jj += rowInPlaneStep;
-    kk += planeStep;
-    if (ii >= Px) {
-      ii -= Px;
-      ++jj;
-    }
-    if (jj >= Py) {
-      jj -= Py;
-      ++kk;
+      visit(zOffset + yOffset + iw, wz * (wy * kernel.x(h.x * (real(i0 + t.ii) - cx))), t.ii, t.jj, t.kk);
     }
   }
 }

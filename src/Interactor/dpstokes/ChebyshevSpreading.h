@@ -407,11 +407,8 @@ __device__ __forceinline__ void forEachChebyshevPointWarp(const ChebyshevWindow&
   AxisFactors<NXY> column{}, row{};
   if (lane < Px) column = columnAt(lane);
   if (lane < Py) row = rowAt(lane);
-  // (a, b, kk) of t, advanced by 32 points per step as a mixed-radix addition (Spreading.h's
-  // forEachSupportNodeWarp: no integer division per point).
-  const int rowStep = 32 / Px, nodeStep = 32 - rowStep * Px;
-  const int planeStep = rowStep / Py, rowInPlaneStep = rowStep - planeStep * Py;
-  const int a0 = lane % Px, b0 = (lane / Px) % Py, kk0 = lane / (Px * Py);
+  // (ii, jj, kk) = (column, row, plane within the chunk) of t (Spreading.h's WarpSupportCursor).
+  const WarpSupportCursor start(Px, Py, lane);
   for (int k0 = win.kFirst; k0 <= win.kLast; k0 += 32) {
     AxisFactors<NZ> plane{};
     const int k = k0 + lane;
@@ -419,24 +416,13 @@ __device__ __forceinline__ void forEachChebyshevPointWarp(const ChebyshevWindow&
     if (visited == 0) continue;  // the whole warp: the ballot is common
     const int first = __ffs(visited) - 1, count = 32 - __clz(visited) - first;
     const int total = Px * Py * count;
-    int a = a0, b = b0, kk = kk0;
-    for (int base = 0; base < total; base += 32) {
+    WarpSupportCursor t = start;
+    for (int base = 0; base < total; base += 32, t.advance()) {
       // Lanes past the end (t >= total) may have kk >= count: clamp so they read a real lane's value.
-      const int l = first + min(kk, count - 1);
+      const int l = first + min(t.kk, count - 1);
       const AxisFactors<NZ> z = shuffleFactors(plane, l);
-      const AxisFactors<NXY> y = shuffleFactors(row, b), x = shuffleFactors(column, a);
+      const AxisFactors<NXY> y = shuffleFactors(row, t.jj), x = shuffleFactors(column, t.ii);
       if (base + lane < total && ((visited >> l) & 1u)) visit(z.offset + y.offset + x.offset, x, y, z);
-      a += nodeStep;
-      b += rowInPlaneStep;
-      kk += planeStep;
-      if (a >= Px) {
-        a -= Px;
-        ++b;
-      }
-      if (b >= Py) {
-        b -= Py;
-        ++kk;
-      }
     }
   }
 }
