@@ -46,7 +46,7 @@ if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
   done
   for tolerance in 1e-3 1e-4; do
     [ -x "$build/examples/benchmark_se_fts" ] && timeout 150 "$build/examples/benchmark_se_fts" --min-n 100000 \
-      --max-n 1000000 --tolerance "$tolerance" --reps 2 --max-reference-n 0 --log-level warning 2>/dev/null |
+      --max-n 1000000 --tolerance "$tolerance" --reps 2 --max-reference-n 0 --log-level warning 2>>"$out/benchmarks.err" |
       tee -a "$out/benchmarks.json"
   done
 fi

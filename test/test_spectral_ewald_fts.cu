@@ -415,7 +415,15 @@ TEST(SpectralEwaldFTS, BadInputIsRejectedNamingTheValue) {
     change(p);
     return messageOf([&] { SpectralEwaldFTS se(p); });
   };
-  EXPECT_NE(with([](auto& p) { p.tolerance = 0.5; }).find("tolerance must be in [1e-12, 0.1], got 0.5"), std::string::npos);
+  EXPECT_NE(with([](auto& p) { p.tolerance = 0.5; }).find("got 0.5"), std::string::npos);
+  // Below float's rounding floor: refused in float, accepted in double.
+  const std::string tiny = with([](auto& p) { p.tolerance = 1e-9; });
+  if (doublePrecision) {
+    EXPECT_EQ(tiny, "(no InvalidArgument thrown)") << tiny;
+  } else {
+    EXPECT_NE(tiny.find("tolerance must be in [1e-06, 0.1] in float"), std::string::npos) << tiny;
+    EXPECT_NE(tiny.find("got 1e-09"), std::string::npos) << tiny;
+  }
   EXPECT_NE(with([](auto& p) { p.support = 8; }).find("support P must be odd"), std::string::npos);
   EXPECT_NE(with([](auto& p) { p.support = 8; }).find("got 8"), std::string::npos);
   EXPECT_NE(with([](auto& p) { p.xi = -1; }).find("got -1"), std::string::npos);

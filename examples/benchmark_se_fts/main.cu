@@ -11,7 +11,9 @@
 //   error:          e∞,r of Eq. (78) for U, Ω and E together (max over spheres of the relative error of
 //                   the sphere's 11-vector) against the same operator at a 1000x tighter tolerance
 //                   (at least 1e-6 in float, 1e-10 in double), for N <= --max-reference-n; -1 otherwise;
-// each time the mean over --reps calls after one warm-up, synchronised on the System stream.
+// each time the mean over --reps calls after one warm-up, synchronised on the System stream. A case
+// that throws (e.g. out of memory at the largest N) prints {"what", "N", "phi", "tolerance",
+// "failure": the message} instead, and the next case runs.
 //   benchmark_se_fts [--min-n 1000] [--max-n 100000] [--phi 0.1,0.45] [--tolerance 1e-3,1e-4]
 //                    [--reps 5] [--max-reference-n 10000]
 #include <stokesian.h>
@@ -41,6 +43,17 @@ double maxRelativeError(const std::vector<real>& got, const std::vector<real>& w
     worst = std::max(worst, std::sqrt(d / w));
   }
   return worst;
+}
+
+// s with the characters JSON escapes (quote, backslash, control characters) replaced, for an
+// exception's message in a JSON string.
+std::string jsonEscaped(const std::string& s) {
+  std::string out;
+  for (const char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    out += (static_cast<unsigned char>(ch) < 0x20) ? ' ' : ch;
+  }
+  return out;
 }
 
 }  // namespace
@@ -88,46 +101,52 @@ int main(int argc, char** argv) {
       const DeviceBuffer<real> dS(std::vector<real>(in.begin() + seg.stresslet(), in.end()));
       const DeviceBuffer<real> dIn(in);
       for (double tolerance : tolerances) {
-        SpectralEwaldFTS::Parameters p;
-        p.tolerance = tolerance;
-        SpectralEwaldFTS far(p);
-        Timer timer(system.stream());
-        far.setConfiguration(particles, box, eta);
-        const double setup = timer.seconds();
-        DeviceBuffer<Real3> U, W;
-        DeviceBuffer<real> E, grid, out(seg.size());
-        const auto average = [&](auto&& call) {
-          call();  // warm-up
-          timer.restart();
-          for (int k = 0; k < reps; ++k) call();
-          return timer.seconds() / reps;
-        };
-        const double apply = average([&] { far.applySegments(dIn.data(), out.data()); });
-        const double realSpace = average([&] { far.applyRealSpace(dF, dT, dS, U, W, E); });
-        const double waveSpace = average([&] { far.applyWaveSpace(dF, dT, dS, U, W, E); });
-        const double spread = average([&] { far.spread(dF, dT, dS, grid); });
-        const double gather = average([&] { far.gatherRealSpace(grid, U, W, E); });
-        double error = -1;
-        if (n <= maxReferenceN) {
-          SpectralEwaldFTS::Parameters rp;
-          rp.tolerance = std::max(referenceFloor, tolerance * 1e-3);
-          SpectralEwaldFTS reference(rp);
-          reference.setConfiguration(particles, box, eta);
-          DeviceBuffer<real> want(seg.size());
-          reference.applySegments(dIn.data(), want.data());
-          error = maxRelativeError(out.toHost(), want.toHost(), int(n));
+        try {
+          SpectralEwaldFTS::Parameters p;
+          p.tolerance = tolerance;
+          SpectralEwaldFTS far(p);
+          Timer timer(system.stream());
+          far.setConfiguration(particles, box, eta);
+          const double setup = timer.seconds();
+          DeviceBuffer<Real3> U, W;
+          DeviceBuffer<real> E, grid, out(seg.size());
+          const auto average = [&](auto&& call) {
+            call();  // warm-up
+            timer.restart();
+            for (int k = 0; k < reps; ++k) call();
+            return timer.seconds() / reps;
+          };
+          const double apply = average([&] { far.applySegments(dIn.data(), out.data()); });
+          const double realSpace = average([&] { far.applyRealSpace(dF, dT, dS, U, W, E); });
+          const double waveSpace = average([&] { far.applyWaveSpace(dF, dT, dS, U, W, E); });
+          const double spread = average([&] { far.spread(dF, dT, dS, grid); });
+          const double gather = average([&] { far.gatherRealSpace(grid, U, W, E); });
+          double error = -1;
+          if (n <= maxReferenceN) {
+            SpectralEwaldFTS::Parameters rp;
+            rp.tolerance = std::max(referenceFloor, tolerance * 1e-3);
+            SpectralEwaldFTS reference(rp);
+            reference.setConfiguration(particles, box, eta);
+            DeviceBuffer<real> want(seg.size());
+            reference.applySegments(dIn.data(), want.data());
+            error = maxRelativeError(out.toHost(), want.toHost(), int(n));
+          }
+          const SpectralEwaldFTS::Chosen& c = far.chosen();
+          std::printf("{\"what\": \"se_fts\", \"N\": %ld, \"phi\": %g, \"lambda\": 2, \"y2\": 0.5, \"tolerance\": %g, "
+                      "\"time_setup_s\": %.5g, \"time_apply_s\": %.5g, \"time_real_s\": %.5g, \"time_wave_s\": %.5g, "
+                      "\"time_spread_s\": %.5g, \"time_gather_s\": %.5g, \"time_fft_and_scaling_s\": %.5g, \"error\": %.3g, "
+                      "\"xi\": %.5g, \"r_cut\": %.5g, \"grid\": %d, \"support\": %d, \"shape\": %.4g, \"blocks\": %lld, "
+                      "\"image_sum\": %s, \"real\": \"%s\", \"device\": \"%s\"}\n",
+                      n, phi, tolerance, setup, apply, realSpace, waveSpace, spread, gather,
+                      std::max(0.0, waveSpace - spread - gather), error, c.xi, c.rCut, c.grid, c.support, c.shape,
+                      c.blocks, c.imageSum ? "true" : "false", sizeof(real) == 8 ? "double" : "float",
+                      system.deviceName().c_str());
+          std::fflush(stdout);
+        } catch (const std::exception& e) {  // e.g. out of memory at the largest N: say so, go on
+          std::printf("{\"what\": \"se_fts\", \"N\": %ld, \"phi\": %g, \"tolerance\": %g, \"failure\": \"%s\", "
+                      "\"device\": \"%s\"}\n", n, phi, tolerance, jsonEscaped(e.what()).c_str(), system.deviceName().c_str());
+          std::fflush(stdout);
         }
-        const SpectralEwaldFTS::Chosen& c = far.chosen();
-        std::printf("{\"what\": \"se_fts\", \"N\": %ld, \"phi\": %g, \"lambda\": 2, \"y2\": 0.5, \"tolerance\": %g, "
-                    "\"time_setup_s\": %.5g, \"time_apply_s\": %.5g, \"time_real_s\": %.5g, \"time_wave_s\": %.5g, "
-                    "\"time_spread_s\": %.5g, \"time_gather_s\": %.5g, \"time_fft_and_scaling_s\": %.5g, \"error\": %.3g, "
-                    "\"xi\": %.5g, \"r_cut\": %.5g, \"grid\": %d, \"support\": %d, \"shape\": %.4g, \"blocks\": %lld, "
-                    "\"image_sum\": %s, \"real\": \"%s\", \"device\": \"%s\"}\n",
-                    n, phi, tolerance, setup, apply, realSpace, waveSpace, spread, gather,
-                    std::max(0.0, waveSpace - spread - gather), error, c.xi, c.rCut, c.grid, c.support, c.shape,
-                    c.blocks, c.imageSum ? "true" : "false", sizeof(real) == 8 ? "double" : "float",
-                    system.deviceName().c_str());
-        std::fflush(stdout);
       }
     }
   }

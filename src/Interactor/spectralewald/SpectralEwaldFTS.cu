@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "Interactor/EwaldRealSpaceFTS.h"
@@ -657,8 +658,12 @@ int SpectralEwaldFTS::fftFriendlyEvenSize(int n) {
 }
 
 SpectralEwaldFTS::SpectralEwaldFTS(const Parameters& p) : parameters_(p) {
-  require(std::isfinite(p.tolerance) && p.tolerance >= 1e-12 && p.tolerance <= 0.1,
-          "SpectralEwaldFTS: tolerance must be in [1e-12, 0.1], got ", p.tolerance);
+  // Float rounding bounds e∞,r at a few 1e-6 (2.7e-6 measured at N = 1000 on the CPU for a 1e-12
+  // request; ~1e-5 on the GPU): a float tolerance below 1e-6 cannot be met.
+  const double smallest = std::is_same_v<real, float> ? 1e-6 : 1e-12;
+  require(std::isfinite(p.tolerance) && p.tolerance >= smallest && p.tolerance <= 0.1,
+          "SpectralEwaldFTS: tolerance must be in [", smallest, ", 0.1]",
+          std::is_same_v<real, float> ? " in float (a double build reaches 1e-12)" : "", ", got ", p.tolerance);
   require(std::isfinite(p.xi) && p.xi >= 0, "SpectralEwaldFTS: splitting parameter xi must be >= 0 (0: automatic), got ",
           p.xi);
   require(std::isfinite(p.rCut) && p.rCut >= 0, "SpectralEwaldFTS: real-space cutoff rCut must be >= 0 (0: automatic), got ",

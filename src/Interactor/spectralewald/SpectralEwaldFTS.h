@@ -164,7 +164,7 @@ class SpectralEwaldFTS : public GrandMobility {
   enum class Faxen { hybrid, realSpace };
 
   struct Parameters {
-    double tolerance = 1e-4;  // requested e∞,r of U, Ω, E (Eq. (78)), in [1e-12, 0.1]
+    double tolerance = 1e-4;  // requested e∞,r of U, Ω, E (Eq. (78)), in [1e-12, 0.1] ([1e-6, 0.1] in float)
     double xi = 0;            // splitting parameter ξ (1/length); 0: automatic
     double rCut = 0;          // real-space cutoff r_c (length); 0: automatic
     int grid = 0;             // M (grid points per axis); 0: automatic
