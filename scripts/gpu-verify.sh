@@ -57,7 +57,7 @@ if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
   # the PSE tolerance and splitting sweeps and a SEASD shear run.
   timeout 150 "$build/examples/benchmark_se_fts" --max-n 30000 --reps 3 --max-reference-n 10000 --log-level warning \
     2>/dev/null | tee -a "$out/sweeps.json"
-  for inner in default ic0-multicolour; do  # #7: the multicolour IC0 inner solve, untimed on a GPU so far
+  for inner in default jacobi; do  # #7: the default (multicolour IC0) inner solve against block-Jacobi
     timeout 100 "$build/examples/benchmark_seasd" --steps 10 --max-seconds 30 --inner "$inner" --log-level warning \
       2>/dev/null | tee -a "$out/sweeps.json"
   done

@@ -102,15 +102,16 @@ class StokesianDynamicsSolver {
     incompleteCholeskyMulticolour,  // block IC0 in a multicolour order: as many triangular-solve
                                     // levels as colours (utils/BlockIncompleteCholesky.h), for the GPU
   };
-  // The default: IC0 in the multicolour order on the CPU backend, measured fastest there (SEASD,
-  // φ = 0.45, Pe = 1, inner iterations and time per step on 2 cores: N = 300 — multicolour 365,
-  // 2.21 s; RCM 367, 2.12 s; block-Jacobi 2837, 2.78 s; N = 1000 — multicolour 346, 9.8 s; RCM 402,
-  // 11.3 s; block-Jacobi 3350, 15.8 s). Block-Jacobi on CUDA until IC0 is timed there: IC0's
-  // level-scheduled triangular solves are 2 × (levels) kernels per application, 2 × 50-400 in RCM
-  // order for N = 100-3000 (utils/BlockIncompleteCholesky.h), 2 × 14 in the multicolour order at
-  // N = 100, φ = 0.4, against block-Jacobi's one kernel and 10x its iterations.
-  static constexpr InnerPreconditioner defaultInnerPreconditioner =
-      backendIsCuda ? InnerPreconditioner::blockJacobi : InnerPreconditioner::incompleteCholeskyMulticolour;
+  // The default on both backends: IC0 in the multicolour order, measured fastest on each (SEASD,
+  // φ = 0.45, Pe = 1; inner iterations and time per step). CPU, 2 cores: N = 300: multicolour 365,
+  // 2.21 s; RCM 367, 2.12 s; block-Jacobi 2837, 2.78 s; N = 1000: multicolour 346, 9.8 s; RCM 402,
+  // 11.3 s; block-Jacobi 3350, 15.8 s. H100 (tree 3778b01): N = 100, 300, 1000: multicolour 302,
+  // 339, 340 iterations, 0.21, 0.68, 1.08 s; block-Jacobi 1683, 3009, 3328, 0.32, 1.07, 1.58 s
+  // (SEASD-nf 0.11, 0.39, 0.59 s against 0.19, 0.61, 0.88 s). IC0 in RCM order is not the CUDA
+  // choice: its level-scheduled triangular solves are 2 × (levels) kernels per application,
+  // 2 × 50-400 for N = 100-3000 (utils/BlockIncompleteCholesky.h), against 2 × 14 in the
+  // multicolour order at N = 100, φ = 0.4.
+  static constexpr InnerPreconditioner defaultInnerPreconditioner = InnerPreconditioner::incompleteCholeskyMulticolour;
   struct Parameters {
     double tolerance = 1e-3;      // outer relative residual (the paper's production value)
     double innerTolerance = 0;    // of the near-field solves; 0: tolerance / 10
