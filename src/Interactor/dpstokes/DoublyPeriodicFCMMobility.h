@@ -59,7 +59,9 @@
 // The stopping rule then measures the relative change of sqrt(M̃) W. In benchmark_dpstokes's roller
 // layer (N = 8192, heights 1.2–4 R_h, tolerance 1e-3) it saves little: iterations 9 → 8 above a
 // wall (w = 4), 8 → 8 with rotations (w = 6), 7 → 7 and 7 → 6 in the slit: there the condition
-// number comes from collective modes more than from the heights. It costs two scalings per matvec.
+// number comes from collective modes more than from the heights. At N = 991,232 above a wall
+// (w = 4, H100) it is also 9 → 8: the sample takes 335 ms instead of 376, the step 428 instead of
+// 468. It costs two scalings per matvec.
 // Divergence (Sec. V B, footnote 54, Ref. 35): random finite differences,
 //     ∇·M ≈ (1/δ) [M(q + δW/2) − M(q − δW/2)] W,   W ~ N(0, I) (RandomPurpose::MobilityDivergence),
 // an unbiased-to-O(δ²) one-sample estimate (two extra solves); δ = 1e-3 R_h in float (the

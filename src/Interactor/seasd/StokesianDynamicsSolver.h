@@ -105,7 +105,7 @@ class StokesianDynamicsSolver {
   // The default on both backends: IC0 in the multicolour order, measured fastest on each (SEASD,
   // φ = 0.45, Pe = 1; inner iterations and time per step). CPU, 2 cores: N = 300: multicolour 365,
   // 2.21 s; RCM 367, 2.12 s; block-Jacobi 2837, 2.78 s; N = 1000: multicolour 346, 9.8 s; RCM 402,
-  // 11.3 s; block-Jacobi 3350, 15.8 s. H100 (tree 3778b01): N = 100, 300, 1000: multicolour 302,
+  // 11.3 s; block-Jacobi 3350, 15.8 s. H100 (tree 304ba0c): N = 100, 300, 1000: multicolour 302,
   // 339, 340 iterations, 0.21, 0.68, 1.08 s; block-Jacobi 1683, 3009, 3328, 0.32, 1.07, 1.58 s
   // (SEASD-nf 0.11, 0.39, 0.59 s against 0.19, 0.61, 0.88 s). IC0 in RCM order is not the CUDA
   // choice: its level-scheduled triangular solves are 2 × (levels) kernels per application,
