@@ -87,7 +87,7 @@ struct CopyReal3 {
 // roots of its Rotne–Prager–Blake self mobilities (Swan & Brady 2007) at its height, (∥, ∥, ⊥), the
 // translational ones in `translational`, the rotational ones in `rotational` (nullptr: none). A slit
 // multiplies the two walls' factors. Heights below R_h are clamped to R_h, where all four factors
-// are still positive (1/2, 1/4, 49/64, 29/32).
+// are still positive (1/2, 1/4, 11/16, 7/8).
 struct WallSelfMobility {
   const Real3* r;
   bool bottom, top;
@@ -104,8 +104,8 @@ struct WallSelfMobility {
     const real tp = sqrt(mu0 * parallel(sb) * parallel(st)), tn = sqrt(mu0 * normal(sb) * normal(st));
     translational[i] = {tp, tp, tn};
     if (rotational) {
-      const auto rotParallel = [](real s) { return 1 - real(15.0 / 64) * s * s * s; };
-      const auto rotNormal = [](real s) { return 1 - real(3.0 / 32) * s * s * s; };
+      const auto rotParallel = [](real s) { return 1 - real(5.0 / 16) * s * s * s; };
+      const auto rotNormal = [](real s) { return 1 - real(1.0 / 8) * s * s * s; };
       const real rp = sqrt(rotationalMu0 * rotParallel(sb) * rotParallel(st));
       const real rn = sqrt(rotationalMu0 * rotNormal(sb) * rotNormal(st));
       rotational[i] = {rp, rp, rn};

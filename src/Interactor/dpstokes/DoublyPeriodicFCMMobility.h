@@ -54,7 +54,7 @@
 // particle's Rotne–Prager–Blake self mobility at its height (Swan & Brady, Phys. Fluids 19, 113306
 // (2007); the references of test_dp_fcm_mobility): with s = R_h / h (h ≥ R_h clamped),
 //     μ∥ = μ0 (1 − 9/16 s + 1/8 s³ − 1/16 s⁵),   μ⊥ = μ0 (1 − 9/8 s + 1/2 s³ − 1/8 s⁵),   μ0 = 1/(6πηR_h),
-//     rotation: μ∥ʳ = μ0ʳ (1 − 15/64 s³),  μ⊥ʳ = μ0ʳ (1 − 3/32 s³),   μ0ʳ = 1/(8πηR_h³),
+//     rotation: μ∥ʳ = μ0ʳ (1 − 5/16 s³),  μ⊥ʳ = μ0ʳ (1 − 1/8 s³),   μ0ʳ = 1/(8πηR_h³),
 // in a slit the product of the two walls' factors (an approximation; any positive D is exact).
 // The stopping rule then measures the relative change of sqrt(M̃) W. In benchmark_dpstokes's roller
 // layer (N = 8192, heights 1.2–4 R_h, tolerance 1e-3) it saves little: iterations 9 → 8 above a
