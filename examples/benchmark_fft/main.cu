@@ -8,6 +8,7 @@
 //   benchmark_fft [--sizes 3360,3375,3456,4800,4802,4860] [--batch 19] [--reps 5]
 #include <stokesian.h>
 
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -21,6 +22,10 @@ int main(int argc, char** argv) {
   const std::vector<double> sizes =
       system.option("--sizes", std::vector<double>{3360, 3375, 3456, 4800, 4802, 4860});
   const int batch = system.option("--batch", 19), reps = system.option("--reps", 5);
+  require(batch >= 1, "benchmark_fft: --batch must be >= 1, got ", batch);
+  require(reps >= 1, "benchmark_fft: --reps must be >= 1, got ", reps);
+  for (const double size : sizes)
+    require(size >= 1 && size == std::floor(size), "benchmark_fft: --sizes must be positive integers, got ", size);
   for (const double size : sizes) {
     const int n = int(size);
     try {

@@ -132,14 +132,6 @@ struct Displace {
   Real3* out;
   SK_HD void operator()(int i) const { out[i] = r[i] + s * w[i]; }
 };
-// out_i = f_i − c W_i
-struct SubtractScaled {
-  const Real3* f;
-  const Real3* w;
-  real c;
-  Real3* out;
-  SK_HD void operator()(int i) const { out[i] = f[i] - c * w[i]; }
-};
 // drift_i += c (a_i − b_i)
 struct AddScaledDifference {
   const Real3* a;
@@ -552,14 +544,14 @@ void DoublyPeriodicFCMMobility::applyWithNoiseAndDrift(const DeviceBuffer<Real3>
   const bool rot = parameters_.torques && angularVelocities != nullptr;
   // W̃ is addDivergence's (RandomPurpose::MobilityDivergence), independent of the sample's W.
   rfdNoise_.resize(n);
-  combinedForces_.resize(n);
   shifted_.resize(n);
   scratch_.resize((rot ? 2 : 1) * std::size_t(n));
   parallelFor(n, NormalNoise{seed, step, RandomPurpose::MobilityDivergence, p.ids().data(), rfdNoise_.data(), nullptr},
               stream);
   const real delta = real(rfdStep() * chosen_.radius), c = driftScale / delta;
   // M(q) [F − (kT/δ) W̃; τ] + noise, then + (kT/δ) M(q + δW̃) [W̃; 0] (header).
-  parallelFor(n, SubtractScaled{forces.data(), rfdNoise_.data(), c, combinedForces_.data()}, stream);
+  combinedForces_.copyFrom(forces, stream);
+  algorithms::addScaled(combinedForces_.data(), rfdNoise_.data(), -c, n, stream);
   applyWithNoise(combinedForces_, torques, noiseAmplitude, seed, step, velocities, angularVelocities);
   Real3* plus = scratch_.data();
   Real3* plusAngular = rot ? scratch_.data() + n : nullptr;
