@@ -7,9 +7,9 @@
 # ($STOKESIAN_GPU_BUILD, default build-gpu) is reused when it is already there, and
 # $STOKESIAN_GPU_TARGETS (below) builds only what a stage runs.
 #   tests:      configure, build, ctest
-#   benchmarks: the large-N rows the open issues need: benchmark_se_fts 1e5-1e6 (#5),
-#               _dpstokes at w = 4, w = 6 and the slit, and w = 4 without the Lanczos scaling (#4)
-#   sweeps:     the full tables (SE from 1e3 with errors, SEASD, PSE at φ = 0.1, 0.4, 0.01),
+#   benchmarks: the rows the open issues need: benchmark_se_fts 1e3-1e6 (#5), benchmark_seasd
+#               from 1e4 (#7)
+#   sweeps:     the full tables (SE from 1e3 with errors, SEASD, PSE at φ = 0.1, 0.4, 0.01, DP-FCM),
 #               lubrication, BD, pair forces, the microroller example at 2^20 particles (#4), the
 #               PSE tolerance and splitting sweeps and a SEASD shear run (#7)
 set -uo pipefail
@@ -34,21 +34,21 @@ fi
 # Every JSON line goes to one file per stage (the device tool returns at most 8 files). Each
 # benchmark has a time cap, so that one slow case cannot eat the whole device session.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  # Caps sum to ~490 s; ordered by what the open issues lack (#4 the DP-FCM tables at w = 4, w = 6
-  # and the slit to 1e6, and w = 4 at 1e6 without the Lanczos scaling to compare iterations; #5
-  # the SE table from 1e5 to 1e6, one call per tolerance so that the 1e-4 rows at 1e6 get their
-  # own cap), so a call cut short still brings the first ones back. The small-N rows and the
-  # other benchmarks (PSE, SEASD, lubrication, BD, pair forces) are the sweeps stage's.
-  for args in "--geometry bottom_wall --kernel forces --min-n 100000:50" \
-              "--geometry bottom_wall --kernel forces_torques --min-n 400000:50" "--geometry slit --min-n 100000:60" \
-              "--geometry bottom_wall --kernel forces --min-n 900000 --lanczos-scaling none:25"; do
-    timeout "${args##*:}" "$build/examples/benchmark_dpstokes" ${args%:*} 2>/dev/null | tee -a "$out/benchmarks.json"
-  done
-  for tolerance in 1e-3 1e-4; do
-    [ -x "$build/examples/benchmark_se_fts" ] && timeout 150 "$build/examples/benchmark_se_fts" --min-n 100000 \
-      --max-n 1000000 --tolerance "$tolerance" --reps 2 --max-reference-n 0 --log-level warning 2>>"$out/benchmarks.err" |
+  # Caps sum to ~540 s; ordered by what the open issues lack: #5 the SE table from 1e3 (errors to
+  # 1e4) to 1e6, the large N one call per tolerance so that the 1e-4 rows at 1e6 get their own cap;
+  # #7 SEASD and SEASD-nf from 1e4 (a few steps each), so a call cut short still brings the first
+  # ones back. The other benchmarks (DP-FCM, PSE, lubrication, BD, pair forces) are the sweeps stage's.
+  se=$build/examples/benchmark_se_fts
+  if [ -x "$se" ]; then
+    timeout 90 "$se" --max-n 30000 --reps 3 --max-reference-n 10000 --log-level warning 2>>"$out/benchmarks.err" |
       tee -a "$out/benchmarks.json"
-  done
+    for tolerance in 1e-3 1e-4; do
+      timeout 150 "$se" --min-n 100000 --max-n 1000000 --tolerance "$tolerance" --reps 2 --max-reference-n 0 \
+        --log-level warning 2>>"$out/benchmarks.err" | tee -a "$out/benchmarks.json"
+    done
+  fi
+  [ -x "$build/examples/benchmark_seasd" ] && timeout 150 "$build/examples/benchmark_seasd" --min-n 10000 \
+    --steps 5 --max-seconds 60 --log-level warning 2>>"$out/benchmarks.err" | tee -a "$out/benchmarks.json"
 fi
 pse=$build/examples/benchmark_pse
 if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
@@ -66,7 +66,10 @@ if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then
     timeout "${b##*:}" "$build/examples/${b%%:*}" 2>/dev/null | tee -a "$out/sweeps.json"
   done
   for phi in 0.4 0.01; do timeout 100 "$pse" --phi "$phi" 2>/dev/null | tee -a "$out/sweeps.json"; done
-  timeout 100 "$build/examples/benchmark_dpstokes" --geometry bottom_wall 2>/dev/null | tee -a "$out/sweeps.json"
+  for args in "--geometry bottom_wall --kernel forces:50" "--geometry bottom_wall --kernel forces_torques --min-n 400000:50" \
+              "--geometry slit --min-n 100000:60"; do
+    timeout "${args##*:}" "$build/examples/benchmark_dpstokes" ${args%:*} 2>/dev/null | tee -a "$out/sweeps.json"
+  done
   # The microroller example at 2^20 particles, a few steps (issue #4: "at up to 10^6 particles").
   (mkdir -p /tmp/rollers && cd /tmp/rollers && timeout 150 "$build/examples/microrollers" --particles 1048576 \
      --steps 20 --output-every 10 --log-level warning 2>&1 | tail -3; cat microrollers_velocity.dat) | tee "$out/microrollers.txt"

@@ -305,6 +305,9 @@ TEST(SpectralEwaldFTS, ImageSumEqualsNeighbourListWhereBothApply) {
     ASSERT_TRUE(images.chosen.imageSum);
     EXPECT_EQ(images.chosen.imageRange[0], 0);  // r_c + skin > L/2 but r_c < L/2: only n = 0 reaches r_c
     EXPECT_EQ(list.chosen.blocks, images.chosen.blocks) << "strain " << strain;
+    // the symmetric pattern stores its upper half and the diagonal (50 spheres)
+    EXPECT_EQ(list.chosen.storedBlocks, (list.chosen.blocks + 50) / 2) << "strain " << strain;
+    EXPECT_EQ(images.chosen.storedBlocks, (images.chosen.blocks + 50) / 2) << "strain " << strain;
     const Errors e = errors(images.y, list.y);
     std::printf("strain %.1f: %lld blocks; image sum vs neighbour list U %.1e W %.1e E %.1e\n", strain,
                 list.chosen.blocks, e.U, e.W, e.E);
@@ -329,6 +332,7 @@ TEST(SpectralEwaldFTS, CutoffOfSeveralBoxLengthsMatchesTheReference) {
     EXPECT_TRUE(r.chosen.imageSum);
     EXPECT_GE(r.chosen.imageRange[1], 2);
     EXPECT_EQ(r.chosen.blocks, 50 * 50);
+    EXPECT_EQ(r.chosen.storedBlocks, 50 * 51 / 2);
     EXPECT_LE(e.max(), tol) << "strain " << strain;
   }
 }
@@ -486,7 +490,6 @@ TEST(SpectralEwaldFTS, RealSpaceMatrixKeepsToTheMemoryBudget) {
   std::vector<real> in(seg.size());
   for (real& v : in) v = real(g(rng));
   const DeviceBuffer<real> dIn(in);
-  const double bytesPerBlock = 121 * sizeof(real) + 2 * sizeof(int);
   auto product = [&](double budget, SpectralEwaldFTS::Chosen& chosen) {
     SpectralEwaldFTS::Parameters p;
     p.tolerance = 1e-3;
@@ -500,10 +503,10 @@ TEST(SpectralEwaldFTS, RealSpaceMatrixKeepsToTheMemoryBudget) {
   };
   SpectralEwaldFTS::Chosen free, limited;
   const std::vector<real> want = product(0, free);
-  const double budget = 0.5 * double(free.blocks) * bytesPerBlock;
+  const double budget = 0.5 * free.matrixBytes;
   const std::vector<real> got = product(budget, limited);
   EXPECT_LT(limited.rCut, 0.9 * free.rCut);
-  EXPECT_LE(double(limited.blocks) * bytesPerBlock, budget);
+  EXPECT_LE(limited.matrixBytes, budget);
   double diff = 0, norm = 0;
   for (std::size_t k = 0; k < got.size(); ++k) diff = std::max(diff, std::abs(double(got[k]) - want[k])), norm = std::max(norm, std::abs(double(want[k])));
   EXPECT_LT(diff / norm, 2e-4) << "r_c " << free.rCut << " -> " << limited.rCut;

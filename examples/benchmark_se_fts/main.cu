@@ -11,6 +11,8 @@
 //   error:          e∞,r of Eq. (78) for U, Ω and E together (max over spheres of the relative error of
 //                   the sphere's 11-vector) against the same operator at a 1000x tighter tolerance
 //                   (at least 1e-6 in float, 1e-10 in double), for N <= --max-reference-n; -1 otherwise;
+//   blocks, stored_blocks, matrix_bytes: the real-space matrix's pattern, its stored (upper) blocks
+//                   and the bytes it holds;
 // each time the mean over --reps calls after one warm-up, synchronised on the System stream. A case
 // that throws (e.g. out of memory at the largest N) prints {"what", "N", "phi", "tolerance",
 // "failure": the message} instead, and the next case runs.
@@ -136,10 +138,10 @@ int main(int argc, char** argv) {
                       "\"time_setup_s\": %.5g, \"time_apply_s\": %.5g, \"time_real_s\": %.5g, \"time_wave_s\": %.5g, "
                       "\"time_spread_s\": %.5g, \"time_gather_s\": %.5g, \"time_fft_and_scaling_s\": %.5g, \"error\": %.3g, "
                       "\"xi\": %.5g, \"r_cut\": %.5g, \"grid\": %d, \"support\": %d, \"shape\": %.4g, \"blocks\": %lld, "
-                      "\"image_sum\": %s, \"real\": \"%s\", \"device\": \"%s\"}\n",
+                      "\"stored_blocks\": %lld, \"matrix_bytes\": %.4g, \"image_sum\": %s, \"real\": \"%s\", \"device\": \"%s\"}\n",
                       n, phi, tolerance, setup, apply, realSpace, waveSpace, spread, gather,
                       std::max(0.0, waveSpace - spread - gather), error, c.xi, c.rCut, c.grid, c.support, c.shape,
-                      c.blocks, c.imageSum ? "true" : "false", sizeof(real) == 8 ? "double" : "float",
+                      c.blocks, c.storedBlocks, c.matrixBytes, c.imageSum ? "true" : "false", sizeof(real) == 8 ? "double" : "float",
                       system.deviceName().c_str());
           std::fflush(stdout);
         } catch (const std::exception& e) {  // e.g. out of memory at the largest N: say so, go on

@@ -26,6 +26,19 @@ namespace {
 constexpr int blockEntries = 121;  // 11 x 11
 constexpr int pressureBlockEntries = 17;  // up(3), ep(5), pf(3), ps(5), pp (see the header)
 
+// The real-space matrix's arrays grow to their need plus this fraction, so that the next
+// configurations (a few blocks more or fewer) reuse them.
+constexpr double matrixSlack = 1.0 / 16;
+std::size_t withSlack(std::size_t need) { return need + std::size_t(matrixSlack * double(need)) + 16; }
+
+// Bytes of the real-space matrix (see the header) with `entries` blocks in its symmetric pattern,
+// `stored` of them stored: per pattern block its column, row and stored-block index (and, with the
+// pressure option, its 17 pressure entries); per stored block 121 entries.
+double realSpaceMatrixBytes(double entries, double stored, bool pressure) {
+  return entries * (3 * sizeof(int) + (pressure ? pressureBlockEntries * sizeof(real) : 0)) +
+         stored * blockEntries * sizeof(real);
+}
+
 // ---- The Gaussian of Eq. (41) on the fractional grid, and its Cartesian derivatives ------------
 
 // What spread and gather share: the box (fractional coordinates), M, P, α and the reciprocal
@@ -273,6 +286,26 @@ struct RealSpaceGeometry {
     r[0] = d.x, r[1] = d.y, r[2] = d.z;
     return r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < rc2;
   }
+  // The pattern's test, decided for the ordered pair (min, max) so that it is exactly symmetric.
+  SK_HD bool partner(int i, int j) const {
+    double r[3];
+    return i < j ? pair(i, j, r) : pair(j, i, r);
+  }
+  // The (i, j) block of 𝔐^R (FTS and/or pressure, null skips), in double.
+  SK_HD void blocks(int i, int j, double xi, double eta, grandmobility::PairBlocksFTS<double>* fts,
+                    grandmobility::PairBlocksPressure<double>* pressure) const {
+    const double ai = radius[i];
+    if (j == i) {
+      if (fts) *fts = grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta);
+      if (pressure) *pressure = grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta);
+      return;
+    }
+    double r[3];
+    pair(i, j, r);
+    const double aj = radius[j];
+    if (fts) *fts = grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, aj, xi, eta);
+    if (pressure) *pressure = grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, aj, xi, eta);
+  }
 };
 
 struct CountRows {
@@ -286,9 +319,10 @@ struct CountRows {
     const int n = g.list.numberOf(i);
     for (int k = 0; k < n; ++k) {
       const int j = g.list.neighbour(i, k);
-      double r[3];
-      if (!g.pair(i, j, r)) continue;
+      if (!g.partner(i, j)) continue;
       ++c;
+      double r[3];
+      g.pair(i, j, r);
       const double contact = double(g.radius[i]) + double(g.radius[j]);
       if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] <= contact * contact) bad = j;
     }
@@ -331,13 +365,24 @@ SK_INLINE void addPressureBlocks(grandmobility::PairBlocksPressure<double>& s,
   s.pp += b.pp;
 }
 
-// One thread per block row: the sorted columns (the diagonal among them) and, for each block, its
-// row (so that FillBlocks can run one thread per block).
+// The end of a block row's column fill: sort, record each block's row, and count the stored
+// (upper: column >= row) blocks.
+SK_INLINE void finishBlockRow(int i, int begin, int end, int* column, int* blockRow, int* storedCount) {
+  algorithms::sortShortRow(column + begin, end - begin);
+  int diagonal = begin;
+  while (column[diagonal] != i) ++diagonal;
+  for (int p = begin; p < end; ++p) blockRow[p] = i;
+  storedCount[i] = end - diagonal;
+}
+
+// One thread per block row: the sorted columns (the diagonal among them), each block's row (so
+// that FillBlocks can run one thread per block) and the row's stored-block count.
 struct FillColumns {
   RealSpaceGeometry g;
   const int* rowStart;
   int* column;
   int* blockRow;
+  int* storedCount;
 
   SK_HD void operator()(int i) const {
     const int begin = rowStart[i];
@@ -346,42 +391,66 @@ struct FillColumns {
     const int n = g.list.numberOf(i);
     for (int k = 0; k < n; ++k) {
       const int j = g.list.neighbour(i, k);
-      double r[3];
-      if (g.pair(i, j, r)) column[end++] = j;
+      if (g.partner(i, j)) column[end++] = j;
     }
-    algorithms::sortShortRow(column + begin, end - begin);
-    for (int p = begin; p < end; ++p) blockRow[p] = i;
+    finishBlockRow(i, begin, end, column, blockRow, storedCount);
   }
 };
 
-// One thread per block p = (i, j): ewaldRealSpacePairBlocksFTS(x_i - x_j), or on the diagonal
-// ewaldRealSpaceSelfBlocksFTS(a_i), computed in double (and, with pressureValue, the pressure
-// blocks ewaldRealSpacePairBlocksPressure / ewaldRealSpaceSelfBlocksPressure). A row holds a few
-// hundred blocks at the automatic parameters, so a thread per row would leave the GPU idle.
+// One thread per block row: for each block k of the (symmetric) pattern, the stored block it reads
+// (see the header): its own for column >= row, else that of the transposed pair, found by bisection
+// among the stored columns of the partner's row.
+struct FillBlockIndex {
+  const int* rowStart;
+  const int* column;
+  const int* storedStart;
+  int* blockIndex;
+
+  SK_HD int firstStored(int i) const { return rowStart[i + 1] - (storedStart[i + 1] - storedStart[i]); }
+  SK_HD void operator()(int i) const {
+    const int diagonal = firstStored(i);
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+      const int j = column[k];
+      if (j >= i) {
+        blockIndex[k] = storedStart[i] + (k - diagonal);
+        continue;
+      }
+      const int first = firstStored(j);
+      int lo = first, hi = rowStart[j + 1] - 1;  // column[lo..hi] ascending, i among them
+      while (lo < hi) {
+        const int mid = (lo + hi) / 2;
+        if (column[mid] < i) lo = mid + 1;
+        else hi = mid;
+      }
+      blockIndex[k] = storedStart[j] + (lo - first);
+    }
+  }
+};
+
+// One thread per block k = (i, j) of the pattern: for j >= i the stored FTS block (Geometry::blocks:
+// ewaldRealSpacePairBlocksFTS, ewaldRealSpaceSelfBlocksFTS on the diagonal, summed over images on
+// the image path) and, with pressureValue, every block's pressure block (not symmetric: all stored).
+// A row holds a few hundred blocks at the automatic parameters, so a thread per row would leave
+// the GPU idle.
+template <class Geometry>
 struct FillBlocks {
-  RealSpaceGeometry g;
+  Geometry g;
   double xi, eta;
   const int* blockRow;
   const int* column;
+  const int* blockIndex;
   real* value;
   real* pressureValue = nullptr;
 
-  SK_HD void operator()(int p) const {
-    const int i = blockRow[p], j = column[p];
-    const double ai = g.radius[i];
-    real* out = value + std::ptrdiff_t(p) * blockEntries;
-    real* pout = pressureValue ? pressureValue + std::ptrdiff_t(p) * pressureBlockEntries : nullptr;
-    if (j == i) {
-      storeBlock(grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta), out);
-      if (pout) storePressureBlock(grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta), pout);
-      return;
-    }
-    double r[3];
-    g.pair(i, j, r);
-    storeBlock(grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, double(g.radius[j]), xi, eta), out);
-    if (pout)
-      storePressureBlock(
-          grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, double(g.radius[j]), xi, eta), pout);
+  SK_HD void operator()(int k) const {
+    const int i = blockRow[k], j = column[k];
+    const bool stored = j >= i;
+    if (!stored && !pressureValue) return;
+    grandmobility::PairBlocksFTS<double> fts;
+    grandmobility::PairBlocksPressure<double> pressure;
+    g.blocks(i, j, xi, eta, stored ? &fts : nullptr, pressureValue ? &pressure : nullptr);
+    if (stored) storeBlock(fts, value + std::ptrdiff_t(blockIndex[k]) * blockEntries);
+    if (pressureValue) storePressureBlock(pressure, pressureValue + std::ptrdiff_t(k) * pressureBlockEntries);
   }
 };
 
@@ -400,12 +469,18 @@ struct ImageLattice {
     t[2] = dz / Lz;
     for (int d = 0; d < 3; ++d) t[d] -= rint(t[d]);
   }
-  // r = A (t + n).
-  SK_HD void image(const double t[3], int n1, int n2, int n3, double r[3]) const {
-    const double t1 = t[0] + n1, t2 = t[1] + n2, t3 = t[2] + n3;
-    r[0] = t1 * Lx + t2 * shift;
-    r[1] = t2 * Ly;
-    r[2] = t3 * Lz;
+  // visit(r) for r = A (t + n) over every image n_d in [-K_d, K_d], but n = 0 when `own` (a
+  // sphere's own images).
+  template <class Visit>
+  SK_HD void forEachImage(const double t[3], bool own, Visit&& visit) const {
+    for (int n3 = -K[2]; n3 <= K[2]; ++n3)
+      for (int n2 = -K[1]; n2 <= K[1]; ++n2)
+        for (int n1 = -K[0]; n1 <= K[0]; ++n1) {
+          if (own && n1 == 0 && n2 == 0 && n3 == 0) continue;
+          const double t1 = t[0] + n1, t2 = t[1] + n2, t3 = t[2] + n3;
+          const double r[3] = {t1 * Lx + t2 * shift, t2 * Ly, t3 * Lz};
+          visit(r);
+        }
   }
 };
 
@@ -419,47 +494,6 @@ ImageLattice imageLattice(const Box& box, double rc) {
   for (int d = 0; d < 3; ++d) g.K[d] = int(std::floor(0.5 + rc * b[d] + 1e-9));
   return g;
 }
-
-struct ImageGeometry {
-  ImageLattice lattice;
-  const Real3* x;
-  const real* radius;
-  int n;
-  double rc2;
-};
-
-// Row counts of the image path: the diagonal plus every j ≠ i with some image within r_c; an
-// overlapping partner (any examined image, own images n ≠ 0 included) in overlap[i].
-struct CountImageRows {
-  ImageGeometry g;
-  int* count;    // n + 1, the last set to 0 for the scan
-  int* overlap;  // per row: a partner j with r <= a_i + a_j for some image, or -1
-
-  SK_HD void operator()(int i) const {
-    if (i == 0) count[g.n] = 0;
-    const ImageLattice& L = g.lattice;
-    int c = 1, bad = -1;
-    for (int j = 0; j < g.n; ++j) {
-      double t[3];
-      L.reduce(g.x[i], g.x[j], t);
-      const double contact = double(g.radius[i]) + double(g.radius[j]), contact2 = contact * contact;
-      bool any = false;
-      for (int n3 = -L.K[2]; n3 <= L.K[2]; ++n3)
-        for (int n2 = -L.K[1]; n2 <= L.K[1]; ++n2)
-          for (int n1 = -L.K[0]; n1 <= L.K[0]; ++n1) {
-            if (j == i && n1 == 0 && n2 == 0 && n3 == 0) continue;
-            double r[3];
-            L.image(t, n1, n2, n3, r);
-            const double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-            if (r2 <= contact2) bad = j;
-            if (r2 < g.rc2) any = true;
-          }
-      if (j != i && any) ++c;
-    }
-    count[i] = c;
-    overlap[i] = bad;
-  }
-};
 
 SK_INLINE void addBlocks(grandmobility::PairBlocksFTS<double>& s, const grandmobility::PairBlocksFTS<double>& b) {
   for (int p = 0; p < 3; ++p) {
@@ -476,64 +510,102 @@ SK_INLINE void addBlocks(grandmobility::PairBlocksFTS<double>& s, const grandmob
     for (int l = 0; l < 5; ++l) s.es[k][l] += b.es[k][l];
 }
 
-// One thread per block row, columns j ascending (so sorted, the diagonal at its place): the sum
-// over the images within r_c of ewaldRealSpacePairBlocksFTS, plus on the diagonal
-// ewaldRealSpaceSelfBlocksFTS(a_i) and the sphere's own images n ≠ 0; accumulated in double.
-struct FillImageRows {
-  ImageGeometry g;
-  double xi, eta;
-  const int* rowStart;
-  int* column;
-  real* value;
-  real* pressureValue = nullptr;  // pressure option: the pressure blocks, summed alike
+struct ImageGeometry {
+  ImageLattice lattice;
+  const Real3* x;
+  const real* radius;
+  int n;
+  double rc2;
 
-  SK_HD void operator()(int i) const {
-    const ImageLattice& L = g.lattice;
-    const double ai = g.radius[i];
-    int p = rowStart[i];
-    for (int j = 0; j < g.n; ++j) {
-      double t[3];
-      L.reduce(g.x[i], g.x[j], t);
-      const double aj = g.radius[j];
-      grandmobility::PairBlocksFTS<double> sum = {};
-      grandmobility::PairBlocksPressure<double> psum = {};
-      bool any = j == i;
-      if (j == i) sum = grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta);
-      if (j == i && pressureValue) psum = grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta);
-      for (int n3 = -L.K[2]; n3 <= L.K[2]; ++n3)
-        for (int n2 = -L.K[1]; n2 <= L.K[1]; ++n2)
-          for (int n1 = -L.K[0]; n1 <= L.K[0]; ++n1) {
-            if (j == i && n1 == 0 && n2 == 0 && n3 == 0) continue;
-            double r[3];
-            L.image(t, n1, n2, n3, r);
-            if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] >= g.rc2) continue;
-            addBlocks(sum, grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, aj, xi, eta));
-            if (pressureValue)
-              addPressureBlocks(psum, grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, aj, xi, eta));
-            any = true;
-          }
-      if (!any) continue;
-      column[p] = j;
-      storeBlock(sum, value + std::ptrdiff_t(p) * blockEntries);
-      if (pressureValue) storePressureBlock(psum, pressureValue + std::ptrdiff_t(p) * pressureBlockEntries);
-      ++p;
-    }
+  // Whether some image of j (j ≠ i) lies within r_c of i, decided for the ordered pair (min, max)
+  // so that the pattern is exactly symmetric.
+  SK_HD bool partner(int i, int j) const {
+    if (j < i) return partner(j, i);
+    double t[3];
+    lattice.reduce(x[i], x[j], t);
+    bool any = false;
+    lattice.forEachImage(t, false, [&](const double r[3]) { any = any || r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < rc2; });
+    return any;
+  }
+  // The (i, j) block of 𝔐^R: the sum over the images within r_c of the pair blocks, plus on the
+  // diagonal the self blocks and the sphere's own images n ≠ 0; accumulated in double.
+  SK_HD void blocks(int i, int j, double xi, double eta, grandmobility::PairBlocksFTS<double>* fts,
+                    grandmobility::PairBlocksPressure<double>* pressure) const {
+    const double ai = radius[i], aj = radius[j];
+    if (fts) *fts = j == i ? grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta) : grandmobility::PairBlocksFTS<double>{};
+    if (pressure)
+      *pressure = j == i ? grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta)
+                         : grandmobility::PairBlocksPressure<double>{};
+    double t[3];
+    lattice.reduce(x[i], x[j], t);
+    lattice.forEachImage(t, j == i, [&](const double r[3]) {
+      if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] >= rc2) return;
+      if (fts) addBlocks(*fts, grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, aj, xi, eta));
+      if (pressure)
+        addPressureBlocks(*pressure, grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, aj, xi, eta));
+    });
   }
 };
 
-// [U; W; E]_i (+)= Σ_k block_k [F; T; S]_column(k), in two passes. Pass 1, one item per (row i,
-// slice s, group of `Components` output components), the group fastest: those rows of the blocks
-// in the s-th of `slices` equal parts of block row i against [F; T; S]_j. On the GPU a group is one
-// component: the 11 items of a slice read its blocks' 121 contiguous entries together, and the
-// slices give the GPU enough independent work for a few hundred particles (one thread per row would
-// run hundreds of blocks in sequence). On the CPU an item is a whole row (11 components, one slice),
-// which vectorises. Pass 2 sums the slices of each row.
+// Row counts of the image path: the diagonal plus every partner j ≠ i; an overlapping partner (any
+// examined image, own images n ≠ 0 included) in overlap[i].
+struct CountImageRows {
+  ImageGeometry g;
+  int* count;    // n + 1, the last set to 0 for the scan
+  int* overlap;  // per row: a partner j with r <= a_i + a_j for some image, or -1
+
+  SK_HD void operator()(int i) const {
+    if (i == 0) count[g.n] = 0;
+    const ImageLattice& L = g.lattice;
+    int c = 1, bad = -1;
+    for (int j = 0; j < g.n; ++j) {
+      if (j != i && g.partner(i, j)) ++c;
+      double t[3];
+      L.reduce(g.x[i], g.x[j], t);
+      const double contact = double(g.radius[i]) + double(g.radius[j]), contact2 = contact * contact;
+      L.forEachImage(t, j == i, [&](const double r[3]) {
+        if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] <= contact2) bad = j;
+      });
+    }
+    count[i] = c;
+    overlap[i] = bad;
+  }
+};
+
+// One thread per block row of the image path: columns j ascending (the diagonal among them), as
+// FillColumns.
+struct FillImageColumns {
+  ImageGeometry g;
+  const int* rowStart;
+  int* column;
+  int* blockRow;
+  int* storedCount;
+
+  SK_HD void operator()(int i) const {
+    const int begin = rowStart[i];
+    int end = begin;
+    for (int j = 0; j < g.n; ++j)
+      if (j == i || g.partner(i, j)) column[end++] = j;
+    finishBlockRow(i, begin, end, column, blockRow, storedCount);
+  }
+};
+
+// [U; W; E]_i (+)= Σ_k B_k [F; T; S]_column(k), B_k the stored block blockIndex[k] for column(k) ≥ i
+// and its transpose otherwise (𝔐^R is symmetric, only the upper blocks are stored; see the header),
+// in two passes. Pass 1, one item per (row i, slice s, group of `Components` output components),
+// the group fastest: those rows of the blocks in the s-th of `slices` equal parts of block row i
+// against [F; T; S]_j. On the GPU a group is one component: the 11 items of a slice read their
+// block's 121 contiguous entries together (a row of it, or a column for a transposed block), and
+// the slices give the GPU enough independent work for a few hundred particles (one thread per row
+// would run hundreds of blocks in sequence). On the CPU an item is a whole row (11 components, one
+// slice), which vectorises. Pass 2 sums the slices of each row.
 template <int Components>
 struct SpMVSlices {
   static_assert(11 % Components == 0, "the 11 components split into equal groups");
   static constexpr int groups = 11 / Components;
   const int* rowStart;
   const int* column;
+  const int* blockIndex;
   const real* value;
   const Real3* F;
   const Real3* T;
@@ -550,11 +622,21 @@ struct SpMVSlices {
       const int j = column[k];
       const real x[11] = {F[j].x, F[j].y, F[j].z, T[j].x, T[j].y, T[j].z,
                           S[5 * j], S[5 * j + 1], S[5 * j + 2], S[5 * j + 3], S[5 * j + 4]};
-      const real* b = value + std::ptrdiff_t(k) * blockEntries + 11 * Components * group;
-      for (int a = 0; a < Components; ++a) {
-        real sum = 0;
-        for (int c = 0; c < 11; ++c) sum += b[11 * a + c] * x[c];
-        y[a] += sum;
+      const real* b = value + std::ptrdiff_t(blockIndex[k]) * blockEntries;
+      if (j >= i) {
+        for (int a = 0; a < Components; ++a) {
+          const real* row = b + 11 * (Components * group + a);
+          real sum = 0;
+          for (int c = 0; c < 11; ++c) sum += row[c] * x[c];
+          y[a] += sum;
+        }
+      } else {
+        for (int a = 0; a < Components; ++a) {
+          const real* col = b + Components * group + a;
+          real sum = 0;
+          for (int c = 0; c < 11; ++c) sum += col[11 * c] * x[c];
+          y[a] += sum;
+        }
       }
     }
     for (int a = 0; a < Components; ++a) partial[std::ptrdiff_t(rowSlice) * 11 + Components * group + a] = y[a];
@@ -741,19 +823,20 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
     if (imageSum(rc)) out.costReal += costImageCheck * double(n) * n * images(rc);
     out.costWave = costWave * (G * std::log2(G) + n * P3);
   };
-  // The real-space matrix's memory at r_c: estimated blocks (the diagonal plus the pairs within r_c
-  // at the mean density; all n on the image path at most) times the bytes per block (121 entries,
-  // column and row indices, and the 17 pressure entries with the pressure option).
-  const double bytesPerBlock =
-      blockEntries * sizeof(real) + 2 * sizeof(int) + (p.pressure ? pressureBlockEntries * sizeof(real) : 0);
+  // The real-space matrix's memory at r_c: the pattern's estimated blocks (the diagonal plus the
+  // pairs within r_c at the mean density; all n on the image path at most), the upper half and the
+  // diagonal of them stored; plus the neighbour list at r_c + skin (capacity the longest row, ~1.2x
+  // the mean, plus the list's 25% headroom: 1.5x the mean, 4 bytes per entry).
+  auto perRowWithin = [&](double r) { return std::min(double(n), 1 + density * (4 * pi / 3) * r * r * r); };
   auto matrixBytes = [&](double rc) {
-    const double perRow = std::min(double(n), 1 + density * (4 * pi / 3) * rc * rc * rc);
-    return double(n) * perRow * bytesPerBlock;
+    const double entries = double(n) * perRowWithin(rc);
+    const double list = imageSum(rc) ? 0.0 : 1.5 * double(n) * perRowWithin(rc + skin) * sizeof(int);
+    return (1 + matrixSlack) * realSpaceMatrixBytes(entries, 0.5 * (entries + n), p.pressure) + list;
   };
   // The matrix this object already holds (a new choice after N or the box changed) is reused, so
   // its bytes count as available.
   const double held = double(blocks_.size() + pressureBlocks_.size()) * sizeof(real) +
-                      double(column_.size() + blockRow_.size()) * sizeof(int) +
+                      double(column_.size() + blockRow_.size() + blockIndex_.size()) * sizeof(int) +
                       double(grid_.size()) * sizeof(real) + double(spectrum_.size()) * sizeof(Complex<real>);
   const double available = double(memory::bytesAvailable()) + held;
   // The wave-space part's memory at grid M (setConfiguration): the real grids and spectra of every
@@ -932,15 +1015,10 @@ void SpectralEwaldFTS::assembleRealSpace() {
     const ImageLattice L = imageLattice(box_, double(a[i]) + double(a[j]));
     double t[3], nearest = -1;
     L.reduce(x[i], x[j], t);
-    for (int n3 = -L.K[2]; n3 <= L.K[2]; ++n3)
-      for (int n2 = -L.K[1]; n2 <= L.K[1]; ++n2)
-        for (int n1 = -L.K[0]; n1 <= L.K[0]; ++n1) {
-          if (i == j && n1 == 0 && n2 == 0 && n3 == 0) continue;
-          double r[3];
-          L.image(t, n1, n2, n3, r);
-          const double d = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-          if (nearest < 0 || d < nearest) nearest = d;
-        }
+    L.forEachImage(t, i == j, [&](const double r[3]) {
+      const double d = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+      if (nearest < 0 || d < nearest) nearest = d;
+    });
     require(false, "SpectralEwaldFTS: particles ", ids[i], " and ", ids[j], i == j ? " (its own periodic image)" : "",
             " overlap: distance ", nearest, " <= a_i + a_j = ", double(a[i]) + double(a[j]),
             " (the far-field grand mobility needs r > a_i + a_j)");
@@ -951,11 +1029,25 @@ void SpectralEwaldFTS::assembleRealSpace() {
   memory::copyToHost(&total, rowStart_.data() + n, sizeof(int));
   chosen_.blocks = total;
   if (column_.size() < std::size_t(total)) {
-    const std::size_t cap = std::size_t(total) + std::size_t(total) / 8 + 16;
+    const std::size_t cap = withSlack(std::size_t(total));
     column_.resize(cap);
     blockRow_.resize(cap);
-    blocks_.resize(cap * blockEntries);
+    blockIndex_.resize(cap);
   }
+  // The pattern (columns sorted, each block's row; rowCount_ now takes the stored-block counts,
+  // its last entry still 0), then the stored blocks' offsets and each block's stored block.
+  if (chosen_.imageSum)
+    parallelFor(n, FillImageColumns{ig, rowStart_.data(), column_.data(), blockRow_.data(), rowCount_.data()}, stream);
+  else
+    parallelFor(n, FillColumns{g, rowStart_.data(), column_.data(), blockRow_.data(), rowCount_.data()}, stream);
+  storedStart_.resize(std::size_t(n) + 1);
+  algorithms::exclusiveScan(rowCount_.data(), storedStart_.data(), n + 1, stream);
+  parallelFor(n, FillBlockIndex{rowStart_.data(), column_.data(), storedStart_.data(), blockIndex_.data()}, stream);
+  int stored = 0;
+  stream.synchronize();
+  memory::copyToHost(&stored, storedStart_.data() + n, sizeof(int));
+  chosen_.storedBlocks = stored;
+  if (blocks_.size() < std::size_t(stored) * blockEntries) blocks_.resize(withSlack(std::size_t(stored)) * blockEntries);
   // The SpMV's slices per block row: on the GPU enough (row, slice, component) items to fill it
   // (~2^18 threads), each slice at least 8 blocks long; on the CPU whole rows keep the threads busy.
   const int blocksPerRow = std::max(1, total / std::max(1, n));
@@ -967,14 +1059,16 @@ void SpectralEwaldFTS::assembleRealSpace() {
     if (pressureBlocks_.size() < column_.size() * pressureBlockEntries) pressureBlocks_.resize(column_.size() * pressureBlockEntries);
     pressureValue = pressureBlocks_.data();
   }
-  if (chosen_.imageSum) {
-    parallelFor(n, FillImageRows{ig, chosen_.xi, viscosity_, rowStart_.data(), column_.data(), blocks_.data(), pressureValue},
+  chosen_.matrixBytes = double(blocks_.size() + pressureBlocks_.size()) * sizeof(real) +
+                        double(column_.size() + blockRow_.size() + blockIndex_.size()) * sizeof(int);
+  if (chosen_.imageSum)
+    parallelFor(total, FillBlocks<ImageGeometry>{ig, chosen_.xi, viscosity_, blockRow_.data(), column_.data(),
+                                                 blockIndex_.data(), blocks_.data(), pressureValue},
                 stream);
-  } else {
-    parallelFor(n, FillColumns{g, rowStart_.data(), column_.data(), blockRow_.data()}, stream);
-    parallelFor(total, FillBlocks{g, chosen_.xi, viscosity_, blockRow_.data(), column_.data(), blocks_.data(), pressureValue},
+  else
+    parallelFor(total, FillBlocks<RealSpaceGeometry>{g, chosen_.xi, viscosity_, blockRow_.data(), column_.data(),
+                                                     blockIndex_.data(), blocks_.data(), pressureValue},
                 stream);
-  }
 }
 
 void SpectralEwaldFTS::checkSizes(const char* who, const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T,
@@ -994,7 +1088,9 @@ void SpectralEwaldFTS::realSpace(const Real3* F, const Real3* T, const real* S, 
   constexpr int components = backendIsCuda ? 1 : 11;
   using Slices = SpMVSlices<components>;
   parallelFor(n * rowSlices_ * Slices::groups,
-              Slices{rowStart_.data(), column_.data(), blocks_.data(), F, T, S, rowSlices_, slicePartials_.data()}, stream);
+              Slices{rowStart_.data(), column_.data(), blockIndex_.data(), blocks_.data(), F, T, S, rowSlices_,
+                     slicePartials_.data()},
+              stream);
   parallelFor(n, SpMVCombine{slicePartials_.data(), rowSlices_, add, U, W, E}, stream);
   if (P) parallelFor(n, SpMVPressure{rowStart_.data(), column_.data(), pressureBlocks_.data(), F, S, sp, add, U, E, P}, stream);
 }

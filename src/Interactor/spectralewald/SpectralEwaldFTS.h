@@ -27,13 +27,18 @@
 //    |r||b̃_d|, and the minimum image has |t_d| ≤ 1/2), O(N² Π(2K_d + 1)) distance checks; no
 //    neighbour list is built. K_d ≤ maxImageRange (r_c of several box lengths is refused).
 // Assembled once per setConfiguration in double (blocks accumulated over images in double, stored
-// as `real`) as a block-CSR matrix, one block row per particle in storage order:
-//     rowStart[N + 1], column[nnzb] (ascending, the diagonal always present), value[121 nnzb]
-//     (block k row-major 11x11: rows [U(3) W(3) E(5)], columns [F(3) T(3) S(5)])
-// (the layout of lubrication/NearFieldResistance.h, with one 11x11 array instead of its four),
-// counted per row, then filled (two passes), applied by an SpMV with one thread per block row
-// (parallelFor). Overlapping spheres (r ≤ a_i + a_j for any image, a sphere's own images included)
-// are rejected, naming the pair.
+// as `real`) as a symmetric block-CSR matrix, one block row per particle in storage order:
+//     rowStart[N + 1], column[nnzb] (ascending, the diagonal always present; the pattern is
+//     symmetric, decided for the ordered pair (min(i, j), max(i, j))), blockIndex[nnzb],
+//     value[121 x stored blocks] (block row-major 11x11: rows [U(3) W(3) E(5)], columns [F(3) T(3) S(5)])
+// 𝔐^R is symmetric (the (j, i) block is the transpose of the (i, j) block: reciprocity, Eq. (11)
+// with S, E in the orthonormal basis; test_ewald_fts checks the blocks), so only the blocks with
+// column ≥ row are stored (about half: a block costs 121 reals, an index 4 bytes); blockIndex[k]
+// is block k's own stored block for column ≥ row and its transpose's otherwise. Counted per row,
+// then filled (the pattern per row; then one thread per block, which computes it if stored and,
+// with the pressure option, its pressure block), applied by an SpMV over the pattern that reads
+// the lower blocks transposed. Overlapping spheres (r ≤ a_i + a_j for
+// any image, a sphere's own images included) are rejected, naming the pair.
 //
 // ---- Wave space: Spectral Ewald (Secs. 3.1-3.2, Eqs. (39)-(48)) ----------------------------------
 // Fractional coordinates t = A⁻¹ r (core/Box.h: s + 1/2 wrapped), k = B q, e^{ik·r} = e^{2πi q·t};
@@ -102,8 +107,9 @@
 //    r_c = 8.5, ξ a_max = 1.06, ε = 1e-3, γ = 0.5; P = 15, M = 128 fix it), which the automatic
 //    choice no longer does. An explicit ξ gives r_c = s/ξ, an explicit r_c gives ξ = s/r_c, both
 //    explicit are used as given; either is refused (naming r_c and the box) when K_d > maxImageRange.
-// Memory: the real-space matrix holds ~N (1 + n (4π/3) r_c³) blocks of 121 reals (484 bytes in
-// float), which at φ = 0.1, ε = 1e-3 and the r_c ≈ 20 a₁ of the cost model is ~8 GB for N = 3·10⁴.
+// Memory: the real-space matrix holds ~N (1 + n (4π/3) r_c³) blocks in its pattern, about half of
+// them stored (121 reals: 484 bytes in float, ~254 bytes per pattern block with the indices), which
+// at φ = 0.1, ε = 1e-3 and the r_c ≈ 20 a₁ of the cost model is ~4 GB for N = 3·10⁴.
 // The automatic r_c is therefore the cheapest candidate whose estimated matrix fits
 // Parameters::maxMatrixBytes (default: 80% of the memory available at the choice — free, plus the
 // matrix and grids this object already holds, which a new choice reuses — less the estimated
@@ -186,7 +192,10 @@ class SpectralEwaldFTS : public GrandMobility {
     double costReal = 0, costWave = 0;
     bool imageSum = false;           // real space by the direct loop over all j and images (see the top)
     int imageRange[3] = {0, 0, 0};   // K_d at the largest strain (image path; 0 on the neighbour-list path)
-    long long blocks = 0;  // nonzero 11x11 blocks of the real-space matrix (after setConfiguration)
+    // After setConfiguration: the real-space matrix's blocks (its symmetric pattern), the stored
+    // ones (the upper half and the diagonal) and its bytes (see the top).
+    long long blocks = 0, storedBlocks = 0;
+    double matrixBytes = 0;
   };
   static constexpr int maxSupport = 31;
   // Prefactor C of e∞,r ≈ C e^{-πP/2} at m = √(πP) (measured, hybrid, see the .cu).
@@ -292,12 +301,14 @@ class SpectralEwaldFTS : public GrandMobility {
   std::unique_ptr<FFTPlan<real>> forwardPressurePlan_, inversePressurePlan_;  // pressure option: 4 + 7 (hybrid)
   DeviceBuffer<real> grid_;               // 6 M³ reals (H, then G and G″); pressure: 7 (hybrid: H, s; G, G″, p)
   DeviceBuffer<Complex<real>> spectrum_;  // the same number of (M/2+1) M² mode blocks
-  DeviceBuffer<int> rowCount_, rowStart_, column_, overlap_;
+  DeviceBuffer<int> rowCount_, rowStart_, column_, overlap_;  // rowCount_: counts before a scan
   DeviceBuffer<int> blockRow_;         // the row of each block (the per-block assembly)
-  DeviceBuffer<real> blocks_;
+  DeviceBuffer<int> storedStart_;      // the first stored block of each row (N + 1)
+  DeviceBuffer<int> blockIndex_;       // the stored block of each block (its transpose's for column < row)
+  DeviceBuffer<real> blocks_;          // 121 per stored block
   int rowSlices_ = 1;                  // the SpMV's slices per block row (see assembleRealSpace)
   DeviceBuffer<real> slicePartials_;   // the SpMV's 11 partial sums per (row, slice)
-  DeviceBuffer<real> pressureBlocks_;  // pressure option: 17 per block, same pattern as blocks_
+  DeviceBuffer<real> pressureBlocks_;  // pressure option: 17 per block of the pattern
   DeviceBuffer<real> discardedRows_;   // pressureMoments: the U, W, E rows it does not return (11N);
                                        // sourceFlows: zero F, T, S (11N) and the discarded P (N)
 };
