@@ -13,7 +13,8 @@
 //  (e) bad input is rejected with a message naming the value;
 //  (g) the pressure option (Parameters::pressure): e∞,r of U, Ω, E and of the pressure row against
 //      the reference's densePressure (wave space vs P, and the whole operator at the tolerance);
-//      with the option on, apply() is unchanged.
+//      with the option on, apply() is unchanged;
+//  (h) the tuned (warp-per-particle) transfers equal the portable ones.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -288,6 +289,27 @@ TEST(SpectralEwaldFTS, IndependentOfXi) {
   }
   EXPECT_LE(errors(results[0], results[2]).max(), 2 * tol);
   EXPECT_LE(errors(results[1], results[2]).max(), 2 * tol);
+}
+
+// (h) The tuned transfers (CUDA: one warp per particle, Parameters::warpTransfers) give the
+// portable path's wave-space product to rounding, for both Faxén approaches, sheared or not, and
+// with P = 13 > 8 (a support of several warp strides). On the CPU both settings run the portable
+// path.
+TEST(SpectralEwaldFTS, WarpTransfersEqualThePortablePath) {
+  for (double strain : {0.0, 0.5})
+    for (SpectralEwaldFTS::Faxen faxen : {SpectralEwaldFTS::Faxen::hybrid, SpectralEwaldFTS::Faxen::realSpace}) {
+      const Baseline b = baseline(strain, 11);
+      SpectralEwaldFTS::Parameters p;
+      p.grid = 32, p.support = 13, p.xi = 0.2, p.faxen = faxen;
+      p.warpTransfers = true;
+      const SERun warps = runSE(b, p, Part::wave);
+      p.warpTransfers = false;
+      const SERun portable = runSE(b, p, Part::wave);
+      const Errors e = errors(warps.y, portable.y);
+      std::printf("strain %.1f, %s: warp vs portable transfers U %.1e W %.1e E %.1e\n", strain,
+                  faxen == SpectralEwaldFTS::Faxen::hybrid ? "hybrid" : "real-space", e.U, e.W, e.E);
+      EXPECT_LE(e.max(), doublePrecision ? 1e-12 : 2e-5) << "strain " << strain;
+    }
 }
 
 // (f) Where only minimum images lie within r_c, the image sum (forced by a skin that pushes

@@ -14,10 +14,16 @@
 #include "core/System.h"
 #include "utils/Algorithms.h"
 #include "utils/Atomic.h"
+#include "utils/Backend.h"
 #include "utils/Error.h"
 #include "utils/Launch.h"
 #include "utils/Log.h"
+#include "utils/Stream.h"
 #include "utils/SymmetricTraceless.h"
+
+#if STOKESIAN_BACKEND_CUDA
+#include "utils/CudaCheck.h"
+#endif
 
 namespace stokesian {
 
@@ -104,6 +110,10 @@ SK_INLINE GaussianDerivatives derivatives(const GaussianGrid& g, real h, Real3 w
 }
 
 // Step 1: H(t) = Σ_j [(1 + a_j²∇²/6) F_j + ½ ∇ × T_j - (1 + a_j²∇²/10) S_j·∇] h(t - t_j).
+// load() takes particle p's window and moments, node() adds its contribution at one support node
+// (ii, jj, kk) < P; operator() is the portable path (one thread per particle, its whole support),
+// warpTransfer (CUDA, runTransfer) the tuned one (one warp per particle, the support split over its
+// lanes).
 struct SpreadFTS {
   GaussianGrid g;
   const Real3* x;
@@ -114,38 +124,50 @@ struct SpreadFTS {
   real* grid;     // 3 M³ (4 M³ with sp)
   const real* sp = nullptr;  // pressure moments (pressure option): Σ_j s_j h(t - t_j) into grid 4
 
-  SK_HD void operator()(int p) const {
+  struct Source {
     GaussianGrid::Window w;
-    g.window(x[p], w);
-    const real a2 = radius[p] * radius[p];
-    const Real3 f = F[p], t = T[p];
-    const real sj = sp ? sp[p] : real(0);
-    real s5[5], sm[3][3];
+    real a2, sj;
+    Real3 f, t;
+    real sm[3][3];
+  };
+  SK_HD void load(int p, Source& s) const {
+    g.window(x[p], s.w);
+    s.a2 = radius[p] * radius[p];
+    s.f = F[p], s.t = T[p];
+    s.sj = sp ? sp[p] : real(0);
+    real s5[5];
     for (int k = 0; k < 5; ++k) s5[k] = S[5 * p + k];
-    symmetricTracelessToMatrix(s5, sm);
+    symmetricTracelessToMatrix(s5, s.sm);
+  }
+  SK_HD void node(const Source& s, int ii, int jj, int kk) const {
+    const GaussianGrid::Window& w = s.w;
     const std::ptrdiff_t points = std::ptrdiff_t(g.M) * g.M * g.M;  // 3 M³ passes 2^31 from M ≈ 900
+    const real h = g.norm * w.e[0][ii] * w.e[1][jj] * w.e[2][kk];
+    const Real3 mv = g.metricVector(w.dt[0][ii], w.dt[1][jj], w.dt[2][kk]);
+    const GaussianDerivatives d = derivatives(g, h, mv, true);
+    const Real3 q = d.grad + (s.a2 / 10) * d.gradLap;  // (1 + a²∇²/10)∇h
+    const Real3 sq = {s.sm[0][0] * q.x + s.sm[0][1] * q.y + s.sm[0][2] * q.z,
+                      s.sm[1][0] * q.x + s.sm[1][1] * q.y + s.sm[1][2] * q.z,
+                      s.sm[2][0] * q.x + s.sm[2][1] * q.y + s.sm[2][2] * q.z};
+    const Real3 v = (d.h + (s.a2 / 6) * d.lap) * s.f + real(0.5) * cross(d.grad, s.t) - sq;
+    const int n = g.node(w.first[0] + ii, w.first[1] + jj, w.first[2] + kk);
+    atomicAddTo(grid + n, v.x);
+    atomicAddTo(grid + points + n, v.y);
+    atomicAddTo(grid + 2 * points + n, v.z);
+    if (sp) atomicAddTo(grid + 3 * points + n, d.h * s.sj);
+  }
+  SK_HD void operator()(int p) const {
+    Source s;
+    load(p, s);
     for (int kk = 0; kk < g.P; ++kk)
       for (int jj = 0; jj < g.P; ++jj)
-        for (int ii = 0; ii < g.P; ++ii) {
-          const real h = g.norm * w.e[0][ii] * w.e[1][jj] * w.e[2][kk];
-          const Real3 mv = g.metricVector(w.dt[0][ii], w.dt[1][jj], w.dt[2][kk]);
-          const GaussianDerivatives d = derivatives(g, h, mv, true);
-          const Real3 q = d.grad + (a2 / 10) * d.gradLap;  // (1 + a²∇²/10)∇h
-          const Real3 sq = {sm[0][0] * q.x + sm[0][1] * q.y + sm[0][2] * q.z,
-                            sm[1][0] * q.x + sm[1][1] * q.y + sm[1][2] * q.z,
-                            sm[2][0] * q.x + sm[2][1] * q.y + sm[2][2] * q.z};
-          const Real3 v = (d.h + (a2 / 6) * d.lap) * f + real(0.5) * cross(d.grad, t) - sq;
-          const int n = g.node(w.first[0] + ii, w.first[1] + jj, w.first[2] + kk);
-          atomicAddTo(grid + n, v.x);
-          atomicAddTo(grid + points + n, v.y);
-          atomicAddTo(grid + 2 * points + n, v.z);
-          if (sp) atomicAddTo(grid + 3 * points + n, d.h * sj);
-        }
+        for (int ii = 0; ii < g.P; ++ii) node(s, ii, jj, kk);
   }
 };
 
 // Step 4 (see the header): hybrid (laplacian != nullptr: G″ = ∇²G on its 3 grids) or the
-// real-space approach (∇²h, ∇∇²h). Weight 1/M³ (trapezoidal rule).
+// real-space approach (∇²h, ∇∇²h). Weight 1/M³ (trapezoidal rule). load(), node() (adds one
+// support node to the Sums) and store() as SpreadFTS's parts, for the two paths.
 struct GatherFTS {
   GaussianGrid g;
   const Real3* x;
@@ -159,58 +181,135 @@ struct GatherFTS {
   const real* pressureGrid = nullptr;  // the pressure row's field (pressure option), or null
   real* P = nullptr;                   // its gather Σ_g p h / M³ (no receiver Faxén term, Eq. (28))
 
-  SK_HD void operator()(int p) const {
+  struct Receiver {
     GaussianGrid::Window w;
-    g.window(x[p], w);
-    const real a2 = radius[p] * radius[p];
+    real a2;
+  };
+  static constexpr int sumCount = 16;  // u (3), ω (3), the 3x3 strain moment, the pressure
+  struct Sums {
+    real v[sumCount];  // [u, om, em (row-major), pr]
+  };
+  SK_HD void load(int p, Receiver& r) const {
+    g.window(x[p], r.w);
+    r.a2 = radius[p] * radius[p];
+  }
+  SK_HD void node(const Receiver& r, int ii, int jj, int kk, Sums& sums) const {
+    const GaussianGrid::Window& w = r.w;
     const std::ptrdiff_t points = std::ptrdiff_t(g.M) * g.M * g.M;
     const bool hybrid = laplacian != nullptr;
-    real pr = 0;
-    Real3 u = {0, 0, 0}, om = {0, 0, 0};
-    real em[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-    for (int kk = 0; kk < g.P; ++kk)
-      for (int jj = 0; jj < g.P; ++jj)
-        for (int ii = 0; ii < g.P; ++ii) {
-          const real h = g.norm * w.e[0][ii] * w.e[1][jj] * w.e[2][kk];
-          const Real3 mv = g.metricVector(w.dt[0][ii], w.dt[1][jj], w.dt[2][kk]);
-          const GaussianDerivatives d = derivatives(g, h, mv, !hybrid);
-          const int n = g.node(w.first[0] + ii, w.first[1] + jj, w.first[2] + kk);
-          const Real3 G = {grid[n], grid[points + n], grid[2 * points + n]};
-          om += cross(G, d.grad);
-          if (P) pr += d.h * pressureGrid[n];
-          if (hybrid) {
-            const Real3 L = {laplacian[n], laplacian[points + n], laplacian[2 * points + n]};
-            u += d.h * (G + (a2 / 6) * L);
-            const Real3 ge = G + (a2 / 10) * L;
-            const real gr[3] = {d.grad.x, d.grad.y, d.grad.z}, gv[3] = {ge.x, ge.y, ge.z};
-            for (int b = 0; b < 3; ++b)
-              for (int c = 0; c < 3; ++c) em[b][c] += gr[b] * gv[c];
-          } else {
-            u += (d.h + (a2 / 6) * d.lap) * G;
-            const Real3 q = d.grad + (a2 / 10) * d.gradLap;
-            const real gr[3] = {q.x, q.y, q.z}, gv[3] = {G.x, G.y, G.z};
-            for (int b = 0; b < 3; ++b)
-              for (int c = 0; c < 3; ++c) em[b][c] += gr[b] * gv[c];
-          }
-        }
+    real* v = sums.v;
+    const real h = g.norm * w.e[0][ii] * w.e[1][jj] * w.e[2][kk];
+    const Real3 mv = g.metricVector(w.dt[0][ii], w.dt[1][jj], w.dt[2][kk]);
+    const GaussianDerivatives d = derivatives(g, h, mv, !hybrid);
+    const int n = g.node(w.first[0] + ii, w.first[1] + jj, w.first[2] + kk);
+    const Real3 G = {grid[n], grid[points + n], grid[2 * points + n]};
+    const Real3 om = cross(G, d.grad);
+    v[3] += om.x, v[4] += om.y, v[5] += om.z;
+    if (P) v[15] += d.h * pressureGrid[n];
+    Real3 u, q, ge;  // u's increment; the strain moment's gradient and field factors
+    if (hybrid) {
+      const Real3 L = {laplacian[n], laplacian[points + n], laplacian[2 * points + n]};
+      u = d.h * (G + (r.a2 / 6) * L);
+      q = d.grad, ge = G + (r.a2 / 10) * L;
+    } else {
+      u = (d.h + (r.a2 / 6) * d.lap) * G;
+      q = d.grad + (r.a2 / 10) * d.gradLap, ge = G;
+    }
+    v[0] += u.x, v[1] += u.y, v[2] += u.z;
+    const real gr[3] = {q.x, q.y, q.z}, gv[3] = {ge.x, ge.y, ge.z};
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < 3; ++c) v[6 + 3 * b + c] += gr[b] * gv[c];
+  }
+  SK_HD void store(int p, const Sums& sums) const {
+    const real* v = sums.v;
     const real weight = real(1) / (real(g.M) * real(g.M) * real(g.M));
-    u = weight * u;
-    om = (weight / 2) * om;
-    real e5[5];
+    const Real3 u = {weight * v[0], weight * v[1], weight * v[2]};
+    const Real3 om = {(weight / 2) * v[3], (weight / 2) * v[4], (weight / 2) * v[5]};
+    real em[3][3], e5[5];
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < 3; ++c) em[b][c] = v[6 + 3 * b + c];
     symmetricTracelessFromMatrix(em, e5);
     if (add) {
       U[p] += u;
       W[p] += om;
       for (int k = 0; k < 5; ++k) E[5 * p + k] -= weight * e5[k];
-      if (P) P[p] += weight * pr;
+      if (P) P[p] += weight * v[15];
     } else {
       U[p] = u;
       W[p] = om;
       for (int k = 0; k < 5; ++k) E[5 * p + k] = -weight * e5[k];
-      if (P) P[p] = weight * pr;
+      if (P) P[p] = weight * v[15];
     }
   }
+  SK_HD void operator()(int p) const {
+    Receiver r;
+    load(p, r);
+    Sums sums = {};
+    for (int kk = 0; kk < g.P; ++kk)
+      for (int jj = 0; jj < g.P; ++jj)
+        for (int ii = 0; ii < g.P; ++ii) node(r, ii, jj, kk, sums);
+    store(p, sums);
+  }
 };
+
+// The tuned transfers (CUDA; Parameters::warpTransfers): one warp per particle, 8 per block, lane l
+// visiting the support points t = l, l + 32, ... of the P³ block, x fastest (t = ii + P (jj + P kk)),
+// so that neighbouring lanes touch neighbouring nodes of a row (coalesced atomics and loads); every
+// lane computes the particle's window itself (3P exponentials against ~P³/32 node evaluations).
+// Gathering sums the lanes' partial Sums by shuffles. Same terms as the portable path, summed in
+// another order. At the small N of SEASD (10²-10³ spheres) one thread per particle over P³ = 1331
+// nodes leaves the GPU all but idle; a warp per particle gives it 32 times the threads.
+#if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
+constexpr int transferWarpsPerBlock = 8;
+
+__device__ __forceinline__ int transferParticle(int n) {  // this warp's particle, or -1 past the end
+  const unsigned p = blockIdx.x * unsigned(transferWarpsPerBlock) + (threadIdx.x >> 5);
+  return p < unsigned(n) ? int(p) : -1;
+}
+
+// Lane `lane` of particle p's warp: its share of the support.
+__device__ __forceinline__ void warpTransfer(const SpreadFTS& spread, int p, int lane) {
+  const int P = spread.g.P, total = P * P * P;
+  SpreadFTS::Source s;
+  spread.load(p, s);
+  for (int t = lane; t < total; t += 32) spread.node(s, t % P, (t / P) % P, t / (P * P));
+}
+__device__ __forceinline__ void warpTransfer(const GatherFTS& gather, int p, int lane) {
+  const int P = gather.g.P, total = P * P * P;
+  GatherFTS::Receiver r;
+  gather.load(p, r);
+  GatherFTS::Sums sums = {};
+  for (int t = lane; t < total; t += 32) gather.node(r, t % P, (t / P) % P, t / (P * P), sums);
+  for (int c = 0; c < GatherFTS::sumCount; ++c)
+    for (int offset = 16; offset > 0; offset >>= 1) sums.v[c] += __shfl_xor_sync(0xffffffffu, sums.v[c], offset);
+  if (lane == 0) gather.store(p, sums);
+}
+
+template <class Transfer>
+__global__ void __launch_bounds__(32 * transferWarpsPerBlock) transferWarpKernel(Transfer transfer, int n) {
+  const int p = transferParticle(n);
+  if (p < 0) return;  // the whole warp: its lanes share p
+  warpTransfer(transfer, p, threadIdx.x & 31);
+}
+#endif
+
+// Spread or gather (SpreadFTS, GatherFTS) for the n particles: one warp each on CUDA when `warps`,
+// else one thread each.
+template <class Transfer>
+void runTransfer(const Transfer& transfer, int n, bool warps, const Stream& stream) {
+  if (n == 0) return;
+#if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
+  if (warps) {
+    const int blocks = (n - 1) / transferWarpsPerBlock + 1;
+    transferWarpKernel<Transfer>
+        <<<blocks, 32 * transferWarpsPerBlock, 0, static_cast<cudaStream_t>(stream.native())>>>(transfer, n);
+    SK_CUDA_CHECK_LAUNCH(transferWarpKernel);
+    return;
+  }
+#endif
+  (void)warps;
+  parallelFor(n, transfer, stream);
+}
 
 // Step 3: Ĝ = e^{θq²/4ξ²} g₁(Bq) Ĥ /(ηV M³) on the R2C half spectrum of 3 grids, and (hybrid)
 // Ĝ″ = -k² Ĝ into the next 3; q = 0 and the Nyquist planes zeroed.
@@ -1125,8 +1224,8 @@ void SpectralEwaldFTS::waveSpace(const Real3* F, const Real3* T, const real* S, 
   grid_.fillZero(stream);
   // The pressure transforms only when the pressure moments go in or the pressure row comes out.
   const bool pressure = parameters_.pressure && (sp || P);
-  parallelFor(p.size(), SpreadFTS{g, p.positions().data(), p.radii().data(), F, T, S, grid_.data(), pressure ? sp : nullptr},
-              stream);
+  runTransfer(SpreadFTS{g, p.positions().data(), p.radii().data(), F, T, S, grid_.data(), pressure ? sp : nullptr},
+            p.size(), parameters_.warpTransfers, stream);
   (pressure ? forwardPressurePlan_ : forwardPlan_)->forward(grid_.data(), spectrum_.data());
   const Real3 L = box_.lengths();
   const double volume = double(L.x) * L.y * L.z;
@@ -1146,11 +1245,9 @@ void SpectralEwaldFTS::waveSpace(const Real3* F, const Real3* T, const real* S, 
                               hybrid ? 6 : 3};
   parallelFor(modes, multiply, stream);
   (pressure ? inversePressurePlan_ : inversePlan_)->inverse(spectrum_.data(), grid_.data());
-  parallelFor(p.size(),
-              GatherFTS{g, p.positions().data(), p.radii().data(), grid_.data(),
-                        hybrid ? grid_.data() + 3 * points : nullptr, add, U, W, E,
-                        pressure ? grid_.data() + (hybrid ? 6 : 3) * points : nullptr, pressure ? P : nullptr},
-              stream);
+  runTransfer(GatherFTS{g, p.positions().data(), p.radii().data(), grid_.data(), hybrid ? grid_.data() + 3 * points : nullptr,
+                      add, U, W, E, pressure ? grid_.data() + (hybrid ? 6 : 3) * points : nullptr, pressure ? P : nullptr},
+            p.size(), parameters_.warpTransfers, stream);
 }
 
 void SpectralEwaldFTS::apply(const DeviceBuffer<Real3>& F, const DeviceBuffer<Real3>& T, const DeviceBuffer<real>& S,
@@ -1284,10 +1381,9 @@ void SpectralEwaldFTS::spread(const DeviceBuffer<Real3>& F, const DeviceBuffer<R
   const std::size_t M = std::size_t(chosen_.grid);
   grid.resize(3 * M * M * M);
   grid.fillZero(p.system().stream());
-  parallelFor(p.size(),
-              SpreadFTS{gaussianGrid(box_, chosen_), p.positions().data(), p.radii().data(), F.data(), T.data(),
-                        S.data(), grid.data()},
-              p.system().stream());
+  runTransfer(SpreadFTS{gaussianGrid(box_, chosen_), p.positions().data(), p.radii().data(), F.data(), T.data(),
+                      S.data(), grid.data()},
+            p.size(), parameters_.warpTransfers, p.system().stream());
 }
 
 void SpectralEwaldFTS::gatherRealSpace(const DeviceBuffer<real>& grid, DeviceBuffer<Real3>& U, DeviceBuffer<Real3>& W,
@@ -1299,10 +1395,9 @@ void SpectralEwaldFTS::gatherRealSpace(const DeviceBuffer<real>& grid, DeviceBuf
           3 * M * M * M);
   const int n = p.size();
   U.resize(n), W.resize(n), E.resize(5 * std::size_t(n));
-  parallelFor(n,
-              GatherFTS{gaussianGrid(box_, chosen_), p.positions().data(), p.radii().data(), grid.data(), nullptr, false,
-                        U.data(), W.data(), E.data()},
-              p.system().stream());
+  runTransfer(GatherFTS{gaussianGrid(box_, chosen_), p.positions().data(), p.radii().data(), grid.data(), nullptr, false,
+                      U.data(), W.data(), E.data()},
+            n, parameters_.warpTransfers, p.system().stream());
 }
 
 }  // namespace stokesian

@@ -52,7 +52,8 @@
 // 𝒢 = A^{-T}A^{-1} = Σ_d b̃_d b̃_dᵀ (b̃ = b/2π), τ = tr 𝒢 (for the sheared cube this is Eq. (48)).
 //  1. Spread (Eq. (42) extended to T and S: the moments of Eq. (17) with erratum E2):
 //        H(t) = Σ_j [ (1 + a_j²∇²/6) F_j  +  ½ ∇ × T_j  -  (1 + a_j²∇²/10) S_j·∇ ] h(t - t_j)
-//     (Eq. (38) with δ → h/V); 3 real grids, one thread per particle, atomics.
+//     (Eq. (38) with δ → h/V); 3 real grids, atomics; one thread per particle (portable) or, on
+//     CUDA, one warp per particle (Parameters::warpTransfers, default; gathering alike).
 //  2. R2C FFT of the 3 grids (forward sign -1; Ĥ_q = FFT(H)/M³, the trapezoidal rule).
 //  3. Ĝ_q = e^{θq²/4ξ²} g₁(Bq)·Ĥ_q / (ηV) (Eq. (43)), g₁ = (1 + k²/4ξ²) e^{-k²/4ξ²}(I - k̂k̂)/k²
 //     (Eq. (36)), with q² = q·q the squared integer index (NOT k²), the two exponentials combined
@@ -182,6 +183,8 @@ class SpectralEwaldFTS : public GrandMobility {
     bool pressure = false;    // the compressible pressure moment (see the top): applyWithPressure
     double maxMatrixBytes = 0;  // memory budget of the real-space matrix; 0: 80% of the memory available
                                 // less the grid's when the parameters are chosen (see the top)
+    bool warpTransfers = true;  // CUDA: spread and gather with one warp per particle (the tuned path);
+                                // false: one thread per particle (the portable path, the CPU's always)
   };
   struct Chosen {
     double xi = 0, rCut = 0, kCut = 0, skin = 0;  // skin 0 on the image-sum path (no neighbour list)
