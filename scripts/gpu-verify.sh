@@ -34,10 +34,11 @@ fi
 # Every JSON line goes to one file per stage (the device tool returns at most 8 files). Each
 # benchmark has a time cap, so that one slow case cannot eat the whole device session.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  # Caps sum to ~540 s; ordered by what the open issues lack: #5 the SE table from 1e3 (errors to
-  # 1e4) to 1e6, the large N one call per tolerance so that the 1e-4 rows at 1e6 get their own cap;
-  # #7 SEASD and SEASD-nf from 1e4 (a few steps each), so a call cut short still brings the first
-  # ones back. The other benchmarks (DP-FCM, PSE, lubrication, BD, pair forces) are the sweeps stage's.
+  # Caps sum to ~780 s (two device calls); ordered by what the open issues lack: #5 the SE table
+  # from 1e3 (errors to 1e4) to 1e6, the large N one call per tolerance so that the 1e-4 rows at 1e6
+  # get their own cap, and the portable transfers for comparison; #7 SEASD and SEASD-nf to 3000
+  # with either transfers and from 1e4 (a few steps each), so a call cut short still brings the
+  # first ones back. The other benchmarks (DP-FCM, PSE, lubrication, BD, pair forces) are the sweeps stage's.
   se=$build/examples/benchmark_se_fts
   if [ -x "$se" ]; then
     timeout 90 "$se" --max-n 30000 --reps 3 --max-reference-n 10000 --log-level warning 2>>"$out/benchmarks.err" |
@@ -47,8 +48,18 @@ if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
         --log-level warning 2>>"$out/benchmarks.err" | tee -a "$out/benchmarks.json"
     done
   fi
-  [ -x "$build/examples/benchmark_seasd" ] && timeout 150 "$build/examples/benchmark_seasd" --min-n 10000 \
-    --steps 5 --max-seconds 60 --log-level warning 2>>"$out/benchmarks.err" | tee -a "$out/benchmarks.json"
+  # the warp-per-particle transfers against the portable ones (SpectralEwaldFTS::Parameters::warpTransfers)
+  [ -x "$se" ] && timeout 60 "$se" --max-n 100000 --phi 0.45 --tolerance 1e-3 --reps 3 --max-reference-n 0 \
+    --transfers portable --log-level warning 2>>"$out/benchmarks.err" | tee -a "$out/benchmarks.json"
+  seasd=$build/examples/benchmark_seasd
+  if [ -x "$seasd" ]; then
+    for transfers in warp portable; do
+      timeout 90 "$seasd" --max-n 3000 --steps 5 --max-seconds 20 --transfers "$transfers" --log-level warning \
+        2>>"$out/benchmarks.err" | tee -a "$out/benchmarks.json"
+    done
+    timeout 150 "$seasd" --min-n 10000 --steps 5 --max-seconds 60 --log-level warning 2>>"$out/benchmarks.err" |
+      tee -a "$out/benchmarks.json"
+  fi
 fi
 pse=$build/examples/benchmark_pse
 if { [ "$stage" = all ] || [ "$stage" = sweeps ]; } && [ -x "$pse" ]; then

@@ -17,7 +17,9 @@
 // that throws (e.g. out of memory at the largest N) prints {"what", "N", "phi", "tolerance",
 // "failure": the message} instead, and the next case runs.
 //   benchmark_se_fts [--min-n 1000] [--max-n 100000] [--phi 0.1,0.45] [--tolerance 1e-3,1e-4]
-//                    [--reps 5] [--max-reference-n 10000]
+//                    [--reps 5] [--max-reference-n 10000] [--transfers warp|portable]
+// --transfers: the particle-grid transfers on CUDA (SpectralEwaldFTS::Parameters::warpTransfers; the
+// CPU always runs the portable path).
 #include <stokesian.h>
 
 #include <algorithm>
@@ -62,7 +64,8 @@ std::string jsonEscaped(const std::string& s) {
 
 int main(int argc, char** argv) {
   System system(argc, argv);
-  system.requireOnlyOptions({"--min-n", "--max-n", "--phi", "--tolerance", "--reps", "--max-reference-n"});
+  system.requireOnlyOptions({"--min-n", "--max-n", "--phi", "--tolerance", "--reps", "--max-reference-n", "--transfers"});
+  const std::string transfers = system.option("--transfers", "warp", {"warp", "portable"});
   const long minN = system.option("--min-n", 1000L), maxN = system.option("--max-n", 100000L);
   const std::vector<double> phis = system.option("--phi", std::vector<double>{0.1, 0.45});
   const std::vector<double> tolerances = system.option("--tolerance", std::vector<double>{1e-3, 1e-4});
@@ -106,6 +109,7 @@ int main(int argc, char** argv) {
         try {
           SpectralEwaldFTS::Parameters p;
           p.tolerance = tolerance;
+          p.warpTransfers = transfers == "warp";
           SpectralEwaldFTS far(p);
           Timer timer(system.stream());
           far.setConfiguration(particles, box, eta);
@@ -138,10 +142,11 @@ int main(int argc, char** argv) {
                       "\"time_setup_s\": %.5g, \"time_apply_s\": %.5g, \"time_real_s\": %.5g, \"time_wave_s\": %.5g, "
                       "\"time_spread_s\": %.5g, \"time_gather_s\": %.5g, \"time_fft_and_scaling_s\": %.5g, \"error\": %.3g, "
                       "\"xi\": %.5g, \"r_cut\": %.5g, \"grid\": %d, \"support\": %d, \"shape\": %.4g, \"blocks\": %lld, "
-                      "\"stored_blocks\": %lld, \"matrix_bytes\": %.4g, \"image_sum\": %s, \"real\": \"%s\", \"device\": \"%s\"}\n",
+                      "\"stored_blocks\": %lld, \"matrix_bytes\": %.4g, \"image_sum\": %s, \"transfers\": \"%s\", \"real\": \"%s\", "
+                      "\"device\": \"%s\"}\n",
                       n, phi, tolerance, setup, apply, realSpace, waveSpace, spread, gather,
                       std::max(0.0, waveSpace - spread - gather), error, c.xi, c.rCut, c.grid, c.support, c.shape,
-                      c.blocks, c.storedBlocks, c.matrixBytes, c.imageSum ? "true" : "false", sizeof(real) == 8 ? "double" : "float",
+                      c.blocks, c.storedBlocks, c.matrixBytes, c.imageSum ? "true" : "false", backendIsCuda ? transfers.c_str() : "portable", sizeof(real) == 8 ? "double" : "float",
                       system.deviceName().c_str());
           std::fflush(stdout);
         } catch (const std::exception& e) {  // e.g. out of memory at the largest N: say so, go on

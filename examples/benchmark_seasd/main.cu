@@ -2,10 +2,11 @@
 // λ = 2, y₂ = 0.5 for N = 100 … 10⁵, with iteration counts"; Wang & Brady 2016 Sec. 5.3, Fig. 7).
 //   benchmark_seasd [--min-n 100] [--max-n 100000] [--steps 100] [--model both|full|nf]
 //                   [--tolerance 1e-3] [--max-seconds 120] [--inner default|jacobi|ic0|ic0-multicolour]
-//                   [--inner-tolerance relaxed|fixed] [--seed K]
+//                   [--inner-tolerance relaxed|fixed] [--transfers warp|portable] [--seed K]
 // --inner picks the preconditioner of the near-field solves (StokesianDynamicsSolver.h: block-Jacobi
 // IC0 after RCM, or IC0 in a multicolour order; default: the backend's default); --inner-tolerance fixed turns the relaxed inner
-// tolerance off (StokesianDynamicsSolver::Parameters::relaxInnerTolerance).
+// tolerance off (StokesianDynamicsSolver::Parameters::relaxInnerTolerance); --transfers portable the
+// far field's warp-per-particle spreading and gathering on CUDA (SpectralEwaldFTS::Parameters::warpTransfers).
 // N runs over 100, 300, 1000, 3000, … within [--min-n, --max-n], both models at each size; a model
 // drops out once one of its runs takes longer than --max-seconds (larger sizes would take longer).
 // Set-up as in examples/seasd_shear (units a₁ = kT = 1, η = 1/6π; δ = 5e-4 hard cores, steep repulsion),
@@ -25,7 +26,8 @@ using namespace stokesian;
 int main(int argc, char** argv) {
   System system(argc, argv);
   system.requireOnlyOptions(
-      {"--min-n", "--max-n", "--steps", "--model", "--tolerance", "--max-seconds", "--inner", "--inner-tolerance"});
+      {"--min-n", "--max-n", "--steps", "--model", "--tolerance", "--max-seconds", "--inner", "--inner-tolerance", "--transfers"});
+  const std::string transfers = system.option("--transfers", "warp", {"warp", "portable"});
   const std::string inner = system.option("--inner", "default", {"default", "jacobi", "ic0", "ic0-multicolour"});
   const std::string innerTolerance = system.option("--inner-tolerance", "relaxed", {"relaxed", "fixed"});
   const long minN = system.option("--min-n", 100L), maxN = system.option("--max-n", 100000L);
@@ -59,6 +61,7 @@ int main(int argc, char** argv) {
       particles.setPositions(tiled.positions);
       SpectralEwaldFTS::Parameters far;
       far.tolerance = tolerance;
+      far.warpTransfers = transfers == "warp";
       StokesianDynamics::Parameters p;
       p.box = Box::periodic(suspension.boxLength).sheared(0);
       p.timeStep = dt, p.temperature = kT, p.viscosity = eta, p.shearRate = real(peclet);
@@ -91,7 +94,7 @@ int main(int argc, char** argv) {
       const double seconds = timer.seconds();
       const SpectralEwaldFTS::Chosen& c = farField->chosen();
       std::printf("{\"what\": \"seasd_step\", \"model\": \"%s\", \"N\": %d, \"phi\": %g, \"lambda\": %g, \"y2\": %g, "
-                  "\"Pe\": %g, \"tolerance\": %g, \"inner_preconditioner\": \"%s\", \"inner_tolerance\": \"%s\", \"steps\": %d, \"time_per_step_s\": %.6g, \"time_per_step_per_particle_s\": "
+                  "\"Pe\": %g, \"tolerance\": %g, \"inner_preconditioner\": \"%s\", \"inner_tolerance\": \"%s\", \"transfers\": \"%s\", \"steps\": %d, \"time_per_step_s\": %.6g, \"time_per_step_per_particle_s\": "
                   "%.4g, \"outer_iterations_per_step\": %.4g, \"inner_iterations_per_step\": %.4g, "
                   "\"far_field_noise_matvecs_per_step\": %.4g, \"lubrication_cutoff_s\": %.4g, \"grid\": %d, \"support\": %d, \"xi\": %.5g, \"r_cut\": %.5g, "
                   "\"device\": \"%s\"}\n",
@@ -99,7 +102,7 @@ int main(int argc, char** argv) {
                   p.solver.innerPreconditioner == Inner::incompleteCholesky               ? "ic0"
                   : p.solver.innerPreconditioner == Inner::incompleteCholeskyMulticolour ? "ic0-multicolour"
                                                                                            : "jacobi",
-                  innerTolerance.c_str(), steps, seconds / steps, seconds / steps / n,
+                  innerTolerance.c_str(), backendIsCuda ? transfers.c_str() : "portable", steps, seconds / steps, seconds / steps / n,
                   double(outer) / steps, double(inner) / steps, double(noise) / steps, p.nearField.tables.cutoff, c.grid, c.support, c.xi, c.rCut,
                   system.deviceName().c_str());
       std::fflush(stdout);
