@@ -5,7 +5,8 @@
 # (on the offline GPU machine first `source .devdeps/env.sh`, see ../shared/device/README.md).
 # The stages let scarce GPU time be split over calls to one warm machine: the build folder
 # ($STOKESIAN_GPU_BUILD, default build-gpu) is reused when it is already there, and
-# $STOKESIAN_GPU_TARGETS (below) builds only what a stage runs.
+# $STOKESIAN_GPU_TARGETS (below) builds only what a stage runs. $STOKESIAN_SE_MEMORY_GB (e.g. 79 on
+# a 141 GB card) runs the large-N SE rows as on a card with that much free memory.
 #   tests:      configure, build, ctest
 #   benchmarks: the rows the open issues need: benchmark_se_fts 1e3-1e6 (#5), benchmark_seasd
 #               from 1e4 (#7)
@@ -45,7 +46,8 @@ if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
       tee -a "$out/benchmarks.json"
     for tolerance in 1e-3 1e-4; do
       timeout 150 "$se" --min-n 100000 --max-n 1000000 --tolerance "$tolerance" --reps 2 --max-reference-n 0 \
-        --log-level warning 2>>"$out/benchmarks.err" | tee -a "$out/benchmarks.json"
+        ${STOKESIAN_SE_MEMORY_GB:+--memory-gb $STOKESIAN_SE_MEMORY_GB} --log-level warning 2>>"$out/benchmarks.err" |
+        tee -a "$out/benchmarks.json"
     done
   fi
   # the warp-per-particle transfers against the portable ones (SpectralEwaldFTS::Parameters::warpTransfers)

@@ -17,9 +17,10 @@
 // that throws (e.g. out of memory at the largest N) prints {"what", "N", "phi", "tolerance",
 // "failure": the message} instead, and the next case runs.
 //   benchmark_se_fts [--min-n 1000] [--max-n 100000] [--phi 0.1,0.45] [--tolerance 1e-3,1e-4]
-//                    [--reps 5] [--max-reference-n 10000] [--transfers warp|portable]
+//                    [--reps 5] [--max-reference-n 10000] [--transfers warp|portable] [--memory-gb G]
 // --transfers: the particle-grid transfers on CUDA (SpectralEwaldFTS::Parameters::warpTransfers; the
-// CPU always runs the portable path).
+// CPU always runs the portable path); --memory-gb G (CUDA): run as on a card with G GB free (the rest
+// is held), for the memory-bound parameter choice at the largest N; 0: all of it.
 #include <stokesian.h>
 
 #include <algorithm>
@@ -64,8 +65,19 @@ std::string jsonEscaped(const std::string& s) {
 
 int main(int argc, char** argv) {
   System system(argc, argv);
-  system.requireOnlyOptions({"--min-n", "--max-n", "--phi", "--tolerance", "--reps", "--max-reference-n", "--transfers"});
+  system.requireOnlyOptions(
+      {"--min-n", "--max-n", "--phi", "--tolerance", "--reps", "--max-reference-n", "--transfers", "--memory-gb"});
   const std::string transfers = system.option("--transfers", "warp", {"warp", "portable"});
+  // A smaller card's memory: what is free beyond --memory-gb is held for the whole run, so that
+  // the parameter choice (which budgets the free memory) sees what that card would have.
+  const double memoryGB = system.option("--memory-gb", 0.0);
+  require(memoryGB >= 0, "benchmark_se_fts: --memory-gb must be non-negative, got ", memoryGB);
+  require(memoryGB == 0 || backendIsCuda, "benchmark_se_fts: --memory-gb ", memoryGB,
+          " needs the CUDA backend (untouched host memory still counts as available)");
+  const double freeBytes = double(memory::bytesAvailable());
+  require(memoryGB == 0 || memoryGB * 1e9 <= freeBytes, "benchmark_se_fts: --memory-gb ", memoryGB,
+          " exceeds the free memory of ", freeBytes / 1e9, " GB");
+  const DeviceBuffer<real> held(memoryGB > 0 ? std::size_t((freeBytes - memoryGB * 1e9) / sizeof(real)) : 0);
   const long minN = system.option("--min-n", 1000L), maxN = system.option("--max-n", 100000L);
   const std::vector<double> phis = system.option("--phi", std::vector<double>{0.1, 0.45});
   const std::vector<double> tolerances = system.option("--tolerance", std::vector<double>{1e-3, 1e-4});
@@ -142,11 +154,11 @@ int main(int argc, char** argv) {
                       "\"time_setup_s\": %.5g, \"time_apply_s\": %.5g, \"time_real_s\": %.5g, \"time_wave_s\": %.5g, "
                       "\"time_spread_s\": %.5g, \"time_gather_s\": %.5g, \"time_fft_and_scaling_s\": %.5g, \"error\": %.3g, "
                       "\"xi\": %.5g, \"r_cut\": %.5g, \"grid\": %d, \"support\": %d, \"shape\": %.4g, \"blocks\": %lld, "
-                      "\"stored_blocks\": %lld, \"matrix_bytes\": %.4g, \"image_sum\": %s, \"transfers\": \"%s\", \"real\": \"%s\", "
-                      "\"device\": \"%s\"}\n",
+                      "\"stored_blocks\": %lld, \"matrix_bytes\": %.4g, \"image_sum\": %s, \"transfers\": \"%s\", \"memory_gb\": %.4g, "
+                      "\"real\": \"%s\", \"device\": \"%s\"}\n",
                       n, phi, tolerance, setup, apply, realSpace, waveSpace, spread, gather,
                       std::max(0.0, waveSpace - spread - gather), error, c.xi, c.rCut, c.grid, c.support, c.shape,
-                      c.blocks, c.storedBlocks, c.matrixBytes, c.imageSum ? "true" : "false", backendIsCuda ? transfers.c_str() : "portable", sizeof(real) == 8 ? "double" : "float",
+                      c.blocks, c.storedBlocks, c.matrixBytes, c.imageSum ? "true" : "false", backendIsCuda ? transfers.c_str() : "portable", memoryGB > 0 ? memoryGB : freeBytes / 1e9, sizeof(real) == 8 ? "double" : "float",
                       system.deviceName().c_str());
           std::fflush(stdout);
         } catch (const std::exception& e) {  // e.g. out of memory at the largest N: say so, go on
