@@ -57,29 +57,30 @@ struct GaussianGrid {
   real ix, iy, iz, gx;  // 1/Lx, 1/Ly, 1/Lz, -γ/Lx
   real tau;             // tr 𝒢 = |b̃1|² + |b̃2|² + |b̃3|²
 
-  // The P-node window of one particle: first node per axis and the 1D factors e^{-α Δt²}, Δt.
+  // The P-node window of one particle: per axis the nodes' wrapped index offsets (x: i, y: M j,
+  // z: M² k; the node of (ii, jj, kk) is their sum) and the 1D factors e^{-α Δt²}, Δt.
   struct Window {
-    int first[3];
+    int offset[3][SpectralEwaldFTS::maxSupport];
     real e[3][SpectralEwaldFTS::maxSupport];
     real dt[3][SpectralEwaldFTS::maxSupport];
   };
   SK_HD void window(Real3 x, Window& w) const {
     Real3 t = box.toFractional(x);
     const real u[3] = {(t.x - floor(t.x)) * M, (t.y - floor(t.y)) * M, (t.z - floor(t.z)) * M};
+    const int stride[3] = {1, M, M * M};
     for (int d = 0; d < 3; ++d) {
       const int first = int(floor(u[d] - real(0.5) * real(P))) + 1;
-      w.first[d] = first;
       for (int p = 0; p < P; ++p) {
         const real dt = (real(first + p) - u[d]) / real(M);
         w.dt[d][p] = dt;
         w.e[d][p] = exp(-alpha * dt * dt);
+        const int m = (first + p) % M;
+        w.offset[d][p] = stride[d] * (m < 0 ? m + M : m);
       }
     }
   }
-  SK_HD int node(int i, int j, int k) const { return wrap(i) + M * (wrap(j) + M * wrap(k)); }
-  SK_HD int wrap(int i) const {
-    const int m = i % M;
-    return m < 0 ? m + M : m;
+  SK_HD static int node(const Window& w, int ii, int jj, int kk) {
+    return w.offset[0][ii] + w.offset[1][jj] + w.offset[2][kk];
   }
   // w = A^{-T} Δt (a Cartesian vector) and 𝒢 w = Σ_d b̃_d (b̃_d · w).
   SK_HD Real3 metricVector(real dx, real dy, real dz) const { return {dx * ix, dx * gx + dy * iy, dz * iz}; }
@@ -150,7 +151,7 @@ struct SpreadFTS {
                       s.sm[1][0] * q.x + s.sm[1][1] * q.y + s.sm[1][2] * q.z,
                       s.sm[2][0] * q.x + s.sm[2][1] * q.y + s.sm[2][2] * q.z};
     const Real3 v = (d.h + (s.a2 / 6) * d.lap) * s.f + real(0.5) * cross(d.grad, s.t) - sq;
-    const int n = g.node(w.first[0] + ii, w.first[1] + jj, w.first[2] + kk);
+    const int n = GaussianGrid::node(w, ii, jj, kk);
     atomicAddTo(grid + n, v.x);
     atomicAddTo(grid + points + n, v.y);
     atomicAddTo(grid + 2 * points + n, v.z);
@@ -201,7 +202,7 @@ struct GatherFTS {
     const real h = g.norm * w.e[0][ii] * w.e[1][jj] * w.e[2][kk];
     const Real3 mv = g.metricVector(w.dt[0][ii], w.dt[1][jj], w.dt[2][kk]);
     const GaussianDerivatives d = derivatives(g, h, mv, !hybrid);
-    const int n = g.node(w.first[0] + ii, w.first[1] + jj, w.first[2] + kk);
+    const int n = GaussianGrid::node(w, ii, jj, kk);
     const Real3 G = {grid[n], grid[points + n], grid[2 * points + n]};
     const Real3 om = cross(G, d.grad);
     v[3] += om.x, v[4] += om.y, v[5] += om.z;
