@@ -32,10 +32,14 @@ namespace {
 constexpr int blockEntries = 121;  // 11 x 11
 constexpr int pressureBlockEntries = 17;  // up(3), ep(5), pf(3), ps(5), pp (see the header)
 
-// The real-space matrix's arrays grow to their need plus this fraction, so that the next
-// configurations (a few blocks more or fewer) reuse them.
-constexpr double matrixSlack = 1.0 / 16;
-std::size_t withSlack(std::size_t need) { return need + std::size_t(matrixSlack * double(need)) + 16; }
+// The real-space matrix's arrays: allocated to their need at first, and when a later
+// configuration needs more, to that need plus 1/16, so that the next ones (a few blocks more or
+// fewer, as in SEASD's per-step reassembly) reuse them. The first choice of the parameters then
+// budgets the exact need: at 10⁶ spheres, φ = 0.45, the slack alone would be 3 GB.
+template <class T>
+void reserveEntries(DeviceBuffer<T>& buffer, std::size_t need) {
+  if (buffer.size() < need) buffer.resize(buffer.size() == 0 ? need : need + need / 16 + 16);
+}
 
 // Bytes of the real-space matrix (see the header) with `entries` blocks in its symmetric pattern,
 // `stored` of them stored: per pattern block its column, row and stored-block index (and, with the
@@ -931,7 +935,7 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
   auto matrixBytes = [&](double rc) {
     const double entries = double(n) * perRowWithin(rc);
     const double list = imageSum(rc) ? 0.0 : 1.5 * double(n) * perRowWithin(rc + skin) * sizeof(int);
-    return (1 + matrixSlack) * realSpaceMatrixBytes(entries, 0.5 * (entries + n), p.pressure) + list;
+    return realSpaceMatrixBytes(entries, 0.5 * (entries + n), p.pressure) + list;
   };
   // The matrix this object already holds (a new choice after N or the box changed) is reused, so
   // its bytes count as available.
@@ -1128,12 +1132,9 @@ void SpectralEwaldFTS::assembleRealSpace() {
   stream.synchronize();
   memory::copyToHost(&total, rowStart_.data() + n, sizeof(int));
   chosen_.blocks = total;
-  if (column_.size() < std::size_t(total)) {
-    const std::size_t cap = withSlack(std::size_t(total));
-    column_.resize(cap);
-    blockRow_.resize(cap);
-    blockIndex_.resize(cap);
-  }
+  reserveEntries(column_, std::size_t(total));
+  reserveEntries(blockRow_, std::size_t(total));
+  reserveEntries(blockIndex_, std::size_t(total));
   // The pattern (columns sorted, each block's row; rowCount_ now takes the stored-block counts,
   // its last entry still 0), then the stored blocks' offsets and each block's stored block.
   if (chosen_.imageSum)
@@ -1147,7 +1148,7 @@ void SpectralEwaldFTS::assembleRealSpace() {
   stream.synchronize();
   memory::copyToHost(&stored, storedStart_.data() + n, sizeof(int));
   chosen_.storedBlocks = stored;
-  if (blocks_.size() < std::size_t(stored) * blockEntries) blocks_.resize(withSlack(std::size_t(stored)) * blockEntries);
+  reserveEntries(blocks_, std::size_t(stored) * blockEntries);
   // The SpMV's slices per block row: on the GPU enough (row, slice, component) items to fill it
   // (~2^18 threads), each slice at least 8 blocks long; on the CPU whole rows keep the threads busy.
   const int blocksPerRow = std::max(1, total / std::max(1, n));
@@ -1156,7 +1157,7 @@ void SpectralEwaldFTS::assembleRealSpace() {
   slicePartials_.resize(std::size_t(n) * rowSlices_ * 11);
   real* pressureValue = nullptr;
   if (parameters_.pressure) {
-    if (pressureBlocks_.size() < column_.size() * pressureBlockEntries) pressureBlocks_.resize(column_.size() * pressureBlockEntries);
+    reserveEntries(pressureBlocks_, std::size_t(total) * pressureBlockEntries);
     pressureValue = pressureBlocks_.data();
   }
   chosen_.matrixBytes = double(blocks_.size() + pressureBlocks_.size()) * sizeof(real) +
