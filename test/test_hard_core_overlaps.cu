@@ -1,7 +1,7 @@
 // HardCoreOverlaps (SEASD Eq. (89) hard cores by the Heyes–Melrose correction): after resolve() no
 // two cores overlap (checked by an O(N²) host search in double), a single overlapping pair moves
-// symmetrically (its centre stays), configurations without overlaps are not touched, and bad
-// parameters are named.
+// symmetrically (its centre stays), configurations without overlaps are not touched, slight
+// overlaps far from the origin are resolved in float too, and bad parameters are named.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -73,6 +73,23 @@ TEST(HardCoreOverlaps, PushesAnOverlappingPairApartSymmetrically) {
   const Real3 before = start[1] - start[0], after = x[1] - x[0];
   EXPECT_NEAR(dot(before, after) / (norm(before) * norm(after)), 1, 1e-6);
   EXPECT_EQ(norm(x[2] - start[2]), 0);  // an isolated sphere is not moved
+}
+
+// Far from the origin (|x| ~ 900, where a float's unit in the last place is 6e-5) a slight overlap
+// is still removed: the push must not round away (with a relative margin of 1e-6 alone it did in
+// float, and this pair stayed overlapping through all 200 sweeps).
+TEST(HardCoreOverlaps, ResolvesSlightOverlapsFarFromTheOrigin) {
+  System system{System::Parameters{5, 0, "warning"}};
+  ParticleData particles(system, 2);
+  particles.setRadii({1, 1});
+  // r = 1.9999924 in float (found by search): an overlap far below the coordinates' ulp
+  particles.setPositions({{900, -900, 900}, {real(901.2034301757812), real(-898.402587890625), 900}});
+  const Box box = Box::periodic(2000);
+  HardCoreOverlaps cores(particles, HardCoreOverlaps::Parameters{0});
+  ASSERT_LT(smallestCoreGap(particles.getPositions(), {1, 1}, box, 1), 1);  // the start overlaps
+  EXPECT_GE(cores.resolve(box), 1);
+  EXPECT_GE(smallestCoreGap(particles.getPositions(), {1, 1}, box, 1), 1);
+  EXPECT_EQ(cores.resolve(box), 0);
 }
 
 TEST(HardCoreOverlaps, RejectsBadParameters) {

@@ -1,6 +1,7 @@
 #include "Integrator/HardCoreOverlaps.h"
 
 #include <cmath>
+#include <limits>
 
 #include "core/ParticleData.h"
 #include "core/System.h"
@@ -11,6 +12,8 @@
 namespace stokesian {
 
 namespace {
+
+constexpr real positionEpsilon = std::numeric_limits<real>::epsilon();
 
 // Half of each core overlap of sphere i with its listed neighbours, summed (the other half moves
 // the neighbour in its own row: the full list holds each pair in both rows).
@@ -32,7 +35,13 @@ struct OverlapPush {
       if (distance >= contact) continue;
       // Coincident centres: any direction will do; the id-independent choice of +x breaks ties by index.
       const Real3 u = distance > 0 ? d / distance : Real3{real(i < j ? 1 : -1), 0, 0};
-      p += real(0.5) * (contact * real(1 + 1e-6) - distance) * u;
+      // The margin: a relative 1e-6, and 4 ε |x|∞ (a few units in the last place of the two
+      // coordinates): a smaller push would round away at |x| ~ 50 in float (ulp 3.8e-6 > the
+      // relative 1e-6 of a contact), and the pair would stay overlapping for ever.
+      const real scale = fmax(fmax(fmax(fabs(r[i].x), fabs(r[i].y)), fmax(fabs(r[i].z), fabs(r[j].x))),
+                              fmax(fabs(r[j].y), fabs(r[j].z)));
+      const real margin = contact * real(1e-6) + 4 * positionEpsilon * scale;
+      p += real(0.5) * (contact + margin - distance) * u;
     }
     push[i] = p;
   }

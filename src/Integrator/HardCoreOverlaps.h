@@ -4,7 +4,8 @@
 // overlap correction of Heyes & Melrose (J. Non-Newtonian Fluid Mech. 46, 1 (1993); the algorithm
 // Foss & Brady used for Brownian SD, [72]): after a move, every pair whose cores overlap,
 // r < b_i + b_j, is pushed apart along its line of centres, each sphere by half the overlap (plus
-// a relative 1e-6, so that pushed pairs end strictly apart), in Jacobi sweeps until no pair
+// a relative 1e-6 and a few units in the last place of the coordinates, so that pushed pairs end
+// strictly apart at any position in float), in Jacobi sweeps until no pair
 // overlaps. The paper leaves the enforcement open (guide §13.3, [gap]); a steep repulsion would need
 // a time step resolving its stiffness, the correction does not. Its contribution to the stress is
 // not computed (the paper finds the interparticle stress negligible).

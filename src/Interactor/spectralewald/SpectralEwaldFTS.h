@@ -110,7 +110,10 @@
 //    explicit are used as given; either is refused (naming r_c and the box) when K_d > maxImageRange.
 // Memory: the real-space matrix holds ~N (1 + n (4π/3) r_c³) blocks in its pattern, about half of
 // them stored (121 reals: 484 bytes in float, ~254 bytes per pattern block with the indices), which
-// at φ = 0.1, ε = 1e-3 and the r_c ≈ 20 a₁ of the cost model is ~4 GB for N = 3·10⁴.
+// at φ = 0.1, ε = 1e-3 and the r_c ≈ 20 a₁ of the cost model is ~4 GB for N = 3·10⁴. At N = 10⁶
+// (λ = 2, y₂ = 0.5) with an H100's 84 GB free: φ = 0.1 fits at ε = 1e-3 and 1e-4 (matrix 36 and
+// 42 GB), φ = 0.45 at 1e-3 with r_c at its floor s a_max (47 GB), φ = 0.45 at 1e-4 does not (61 GB
+// at the floor; measured with benchmark_se_fts --memory-gb 84).
 // The automatic r_c is therefore the cheapest candidate whose estimated matrix fits
 // Parameters::maxMatrixBytes (default: 80% of the memory available at the choice — free, plus the
 // matrix and grids this object already holds, which a new choice reuses — less the estimated
