@@ -458,6 +458,7 @@ TEST(SpectralEwaldFTS, BadInputIsRejectedNamingTheValue) {
             std::string::npos);
   EXPECT_NE(with([](auto& p) { p.grid = 16, p.support = 21; }).find("support P = 21 exceeds the grid M = 16"),
             std::string::npos);
+  EXPECT_NE(with([](auto& p) { p.grid = 1300; }).find("grid M = 1300 exceeds maxGrid = 1290"), std::string::npos);
 
   System system{System::Parameters{7, 0, "warning"}};
   ParticleData particles(system, 3);
@@ -472,6 +473,11 @@ TEST(SpectralEwaldFTS, BadInputIsRejectedNamingTheValue) {
             std::string::npos);
   EXPECT_NE(messageOf([&] { se.setConfiguration(particles, Box::periodicXY(24, 24), 1); }).find("periodic along x, y and z"),
             std::string::npos);
+  SpectralEwaldFTS::Parameters fine;
+  fine.xi = 50;  // k_cut = 2 xi s: some 3400 points per axis in a box of 24
+  SpectralEwaldFTS tooFine(fine);
+  const std::string grid = messageOf([&] { tooFine.setConfiguration(particles, box, 1); });
+  EXPECT_NE(grid.find("exceeds maxGrid = 1290"), std::string::npos) << grid;
   SpectralEwaldFTS::Parameters big;
   big.rCut = 500;  // images up to 21 box lengths away
   SpectralEwaldFTS tooLong(big);

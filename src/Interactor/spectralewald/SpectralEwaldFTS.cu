@@ -860,6 +860,8 @@ SpectralEwaldFTS::SpectralEwaldFTS(const Parameters& p) : parameters_(p) {
   require(p.grid == 0 || p.support == 0 || p.support <= p.grid, "SpectralEwaldFTS: support P = ", p.support,
           " exceeds the grid M = ", p.grid);
   require(p.grid == 0 || p.grid >= 4, "SpectralEwaldFTS: grid M must be >= 4, got ", p.grid);
+  require(p.grid <= maxGrid, "SpectralEwaldFTS: grid M = ", p.grid, " exceeds maxGrid = ", maxGrid,
+          " (M^3 nodes must fit the int index range)");
   require(std::isfinite(p.shape) && p.shape >= 0, "SpectralEwaldFTS: shape m must be > 0 (0: sqrt(pi P)), got ",
           p.shape);
   require(std::isfinite(p.skin), "SpectralEwaldFTS: skin must be finite, got ", p.skin);
@@ -908,8 +910,7 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
     const double muMax = std::max(0.1, std::min(1.0, 2 * (1 - std::log(supportErrorPrefactor / eps) / (pi * c.support / 2))));
     const double m3 = std::ceil(c.support * xi / (c.shape * std::sqrt(lambdaMin * muMax)));
     const double want = std::max({m1, m2, m3, double(c.support), 8.0});
-    require(want <= 4096, "SpectralEwaldFTS: grid of ", want, " points per axis for xi = ", xi);
-    return fftFriendlyEvenSize(int(want));
+    return fftFriendlyEvenSize(int(std::min(want, 1e6)));  // may exceed maxGrid: checked where used
   };
   // Image indices K_d of the direct loop at the largest strain (face spacings of core/Box.h).
   const double spacing[3] = {faces.x, faces.y, faces.z};
@@ -985,7 +986,7 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
       Chosen trial = c;
       trial.rCut = rc, trial.xi = s / rc;
       const int M = gridFor(trial.xi);
-      if (matrixBytes(rc) > budgetAt(M)) continue;
+      if (M > maxGrid || matrixBytes(rc) > budgetAt(M)) continue;
       cost(rc, M, trial);
       if (!found || trial.costReal + trial.costWave < c.costReal + c.costWave) c = trial;
       found = true;
@@ -1002,6 +1003,8 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
             " needs lattice images up to ", imageRange(c.rCut, d), " box lengths away along ", "xyz"[d], " in ",
             box.describe(), " (at most ", maxImageRange, "; raise xi or enlarge the box)");
   const int chosenGrid = gridFor(c.xi);
+  require(chosenGrid <= maxGrid, "SpectralEwaldFTS: grid of ", chosenGrid, " points per axis for xi = ", c.xi,
+          " exceeds maxGrid = ", maxGrid, " (M^3 nodes must fit the int index range): lower xi");
   require(matrixBytes(c.rCut) <= budgetAt(chosenGrid), "SpectralEwaldFTS: the real-space matrix needs about ",
           matrixBytes(c.rCut), " bytes at r_c = ", c.rCut, " for ", n, " spheres, more than the budget of ",
           budgetAt(chosenGrid), " bytes (Parameters::maxMatrixBytes; default 80% of the available memory less the grid's ",
