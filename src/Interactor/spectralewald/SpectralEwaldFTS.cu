@@ -18,6 +18,7 @@
 #include "utils/Error.h"
 #include "utils/Launch.h"
 #include "utils/Log.h"
+#include "utils/Spreading.h"
 #include "utils/Stream.h"
 #include "utils/SymmetricTraceless.h"
 
@@ -257,7 +258,8 @@ struct GatherFTS {
   }
 };
 
-// The tuned transfers (CUDA; Parameters::warpTransfers): one warp per particle, 8 per block, lane l
+// The tuned transfers (CUDA; Parameters::warpTransfers): one warp per particle, as many per block
+// as utils/Spreading.h's tuned path (its tunedParticle, tunedBlocks), lane l
 // visiting the support points t = l, l + 32, ... of the P³ block, x fastest (t = ii + P (jj + P kk)),
 // so that neighbouring lanes touch neighbouring nodes of a row (coalesced atomics and loads); every
 // lane computes the particle's window itself (3P exponentials against ~P³/32 node evaluations).
@@ -265,13 +267,6 @@ struct GatherFTS {
 // another order. At the small N of SEASD (10²-10³ spheres) one thread per particle over P³ = 1331
 // nodes leaves the GPU all but idle; a warp per particle gives it 32 times the threads.
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
-constexpr int transferWarpsPerBlock = 8;
-
-__device__ __forceinline__ int transferParticle(int n) {  // this warp's particle, or -1 past the end
-  const unsigned p = blockIdx.x * unsigned(transferWarpsPerBlock) + (threadIdx.x >> 5);
-  return p < unsigned(n) ? int(p) : -1;
-}
-
 // Lane `lane` of particle p's warp: its share of the support.
 __device__ __forceinline__ void warpTransfer(const SpreadFTS& spread, int p, int lane) {
   const int P = spread.g.P, total = P * P * P;
@@ -286,13 +281,13 @@ __device__ __forceinline__ void warpTransfer(const GatherFTS& gather, int p, int
   GatherFTS::Sums sums = {};
   for (int t = lane; t < total; t += 32) gather.node(r, t % P, (t / P) % P, t / (P * P), sums);
   for (int c = 0; c < GatherFTS::sumCount; ++c)
-    for (int offset = 16; offset > 0; offset >>= 1) sums.v[c] += __shfl_xor_sync(0xffffffffu, sums.v[c], offset);
+    for (int offset = 16; offset > 0; offset >>= 1) sums.v[c] += __shfl_xor_sync(detail::fullWarp, sums.v[c], offset);
   if (lane == 0) gather.store(p, sums);
 }
 
 template <class Transfer>
-__global__ void __launch_bounds__(32 * transferWarpsPerBlock) transferWarpKernel(Transfer transfer, int n) {
-  const int p = transferParticle(n);
+__global__ void __launch_bounds__(32 * detail::tunedWarpsPerBlock) transferWarpKernel(Transfer transfer, int n) {
+  const int p = detail::tunedParticle(n);
   if (p < 0) return;  // the whole warp: its lanes share p
   warpTransfer(transfer, p, threadIdx.x & 31);
 }
@@ -305,9 +300,8 @@ void runTransfer(const Transfer& transfer, int n, bool warps, const Stream& stre
   if (n == 0) return;
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
   if (warps) {
-    const int blocks = (n - 1) / transferWarpsPerBlock + 1;
-    transferWarpKernel<Transfer>
-        <<<blocks, 32 * transferWarpsPerBlock, 0, static_cast<cudaStream_t>(stream.native())>>>(transfer, n);
+    transferWarpKernel<Transfer><<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
+                                   static_cast<cudaStream_t>(stream.native())>>>(transfer, n);
     SK_CUDA_CHECK_LAUNCH(transferWarpKernel);
     return;
   }
@@ -938,11 +932,10 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
     const double list = imageSum(rc) ? 0.0 : 1.5 * double(n) * perRowWithin(rc + skin) * sizeof(int);
     return realSpaceMatrixBytes(entries, 0.5 * (entries + n), p.pressure) + list;
   };
-  // The matrix this object already holds (a new choice after N or the box changed) is reused, so
-  // its bytes count as available.
-  const double held = double(blocks_.size() + pressureBlocks_.size()) * sizeof(real) +
-                      double(column_.size() + blockRow_.size() + blockIndex_.size()) * sizeof(int) +
-                      double(grid_.size()) * sizeof(real) + double(spectrum_.size()) * sizeof(Complex<real>);
+  // The matrix and grids this object already holds (a new choice after N or the box changed) are
+  // reused, so their bytes count as available (chosen_.matrixBytes: the last assembly's, else 0).
+  const double held =
+      chosen_.matrixBytes + double(grid_.size()) * sizeof(real) + double(spectrum_.size()) * sizeof(Complex<real>);
   const double available = double(memory::bytesAvailable()) + held;
   // The wave-space part's memory at grid M (setConfiguration): the real grids and spectra of every
   // slot, the C2R input copy and, as an estimate, one transform's spectrum of cuFFT work area per
