@@ -11,6 +11,8 @@
 //  (g) the compressible pressure moment (Sec. 2.3): the 12th row/column against finite differences
 //      of the hand-written P = r/r³ and Q, the documented asymmetry pf_ij = 3 up_ji^T, ps_ij = 3 ep_ji^T
 //      (diag(1,..,1,1/3)𝔐 symmetric), the isolated sphere in a uniform expansion (Eqs. (24), (28)).
+//  (h) the block-free product of the scalars and forms (addScalarFormsTimesMoments, what
+//      SpectralEwaldFTS's real-space matrix stores) and transposedScalars against the dense block.
 // Plus the 5-vector basis of utils/SymmetricTraceless.h and the `real` instantiation.
 #include <gtest/gtest.h>
 
@@ -483,6 +485,47 @@ TEST(GrandMobilityFTS, FaxenLawsAppliedByFiniteDifferencesMatchTheBlocks) {
     for (int a = 0; a < 3; ++a) worst = std::max({worst, std::fabs(U[a] - Ub[a]), std::fabs(W[a] - Wb[a])});
     for (int q = 0; q < 5; ++q) worst = std::max(worst, std::fabs(E[q] - Eb[q]));
     std::printf("  ai=%.3f aj=%.3f r=%.4f: largest difference / largest entry %.1e\n", ai, aj, r, worst / scale);
+  }
+}
+
+// The block-free product (addScalarFormsTimesMoments, what the Spectral Ewald real-space matrix
+// applies from its stored scalars and d) equals the 11x11 block of pairBlocksFromScalars times the
+// moments, for arbitrary scalars, unit d and d = 0 (an isotropic self block); transposedScalars
+// gives the transposed block, entry by entry and as a product.
+TEST(GrandMobilityFTS, ScalarFormsTimesMomentsEqualTheBlockAndItsTranspose) {
+  std::mt19937 rng(29);
+  std::normal_distribution<double> normal;
+  // entry (row, column) of the 11x11 block: rows [U W E], columns [F T S]
+  auto entry = [&](Blocks& b, int row, int col) -> double& {
+    if (row < 3) return col < 3 ? b.uf[row][col] : col < 6 ? b.ut[row][col - 3] : b.us[row][col - 6];
+    if (row < 6) return col < 3 ? b.wf[row - 3][col] : col < 6 ? b.wt[row - 3][col - 3] : b.ws[row - 3][col - 6];
+    return col < 3 ? b.ef[row - 6][col] : col < 6 ? b.et[row - 6][col - 3] : b.es[row - 6][col - 6];
+  };
+  for (int trial = 0; trial < 20; ++trial) {
+    gm::PairScalarsFTS<double> s;
+    double* sp = &s.xa;
+    for (int k = 0; k < 15; ++k) sp[k] = normal(rng);
+    const Vec u = randomUnitVector(rng);
+    const double d[3] = {trial == 0 ? 0.0 : u[0], trial == 0 ? 0.0 : u[1], trial == 0 ? 0.0 : u[2]};
+    double x[11];
+    for (double& v : x) v = normal(rng);
+    Blocks b = gm::pairBlocksFromScalars(s, d, 1.0), bt = gm::pairBlocksFromScalars(gm::transposedScalars(s), d, 1.0);
+    double scale = largestEntry(b);
+    for (int row = 0; row < 11; ++row)
+      for (int col = 0; col < 11; ++col)
+        EXPECT_NEAR(entry(bt, row, col), entry(b, col, row), 1e-14 * scale) << "trial " << trial << " (" << row << ", " << col << ")";
+    for (const bool transposed : {false, true}) {
+      double want[11] = {}, got[11] = {};
+      for (int row = 0; row < 11; ++row)
+        for (int col = 0; col < 11; ++col) want[row] += (transposed ? entry(b, col, row) : entry(b, row, col)) * x[col];
+      gm::addScalarFormsTimesMoments(transposed ? gm::transposedScalars(s) : s, d, x, x + 3, x + 6, got, got + 3, got + 6);
+      for (int row = 0; row < 11; ++row)
+        EXPECT_NEAR(got[row], want[row], 1e-13 * scale) << "trial " << trial << (transposed ? " transposed" : "") << " row " << row;
+    }
+    if (trial == 0)  // d = 0: the isotropic block
+      for (int row = 0; row < 11; ++row)
+        for (int col = 0; col < 11; ++col)
+          EXPECT_EQ(entry(b, row, col), row != col ? 0.0 : row < 3 ? s.ya : row < 6 ? s.yc : s.zm) << row << ", " << col;
   }
 }
 

@@ -531,7 +531,7 @@ TEST(SpectralEwaldFTS, RealSpaceMatrixKeepsToTheMemoryBudget) {
   };
   SpectralEwaldFTS::Chosen free, limited;
   const std::vector<real> want = product(0, free);
-  const double budget = 0.5 * free.matrixBytes;
+  const double budget = 0.6 * free.matrixBytes;
   const std::vector<real> got = product(budget, limited);
   EXPECT_LT(limited.rCut, 0.9 * free.rCut);
   EXPECT_LE(limited.matrixBytes, budget);

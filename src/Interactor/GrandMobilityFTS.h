@@ -267,6 +267,56 @@ SK_INLINE void addBlocksTimesMoments(const PairBlocksFTS<T>& b, const T F[3], co
   }
 }
 
+// The scalars of the transposed block: pairBlocksFromScalars(transposedScalars(s), d) is the
+// transpose of pairBlocksFromScalars(s, d). uf, wt and es are symmetric forms; ut and wf^T share the
+// antisymmetric ε·d (ybTilde' = -yb, yb' = -ybTilde); us and ef^T the g-forms (xgTilde ↔ xg,
+// ygTilde ↔ yg); ws and et^T the h-form (yhTilde ↔ yh). With 𝔐_ji = 𝔐_ij^T (reciprocity) this
+// gives the (j, i) block from the (i, j) one's scalars and d.
+template <class T>
+SK_INLINE PairScalarsFTS<T> transposedScalars(const PairScalarsFTS<T>& s) {
+  PairScalarsFTS<T> t = s;
+  t.ybTilde = -s.yb, t.yb = -s.ybTilde;
+  t.xgTilde = s.xg, t.xg = s.xgTilde;
+  t.ygTilde = s.yg, t.yg = s.ygTilde;
+  t.yhTilde = s.yh, t.yh = s.yhTilde;
+  return t;
+}
+
+// U += uf F + ut L + us S, W += wf F + wt L + ws S, E += ef F + et L + es S for the block
+// pairBlocksFromScalars(s, d, 1), without forming it: the forms of the header contracted with the
+// moments (about 150 operations, against the block's 121 entries). With S the matrix of the
+// 5-vector, Sd = S·d, and e_k:(v dᵀ) = d·e_k·v:
+//     U = ya F + (xa - ya)(d·F) d + ybTilde L×d + (xgTilde - 2ygTilde)(d·Sd) d + 2ygTilde Sd
+//     W = yb F×d + yc L + (xc - yc)(d·L) d + 2yhTilde d×Sd
+//     E_k = zm S_k + e_k : (α d dᵀ + v dᵀ),  α = (xg - 2yg)(d·F) + (3xm/2 - 2ym + zm/2)(d·Sd),
+//                                           v = 2yg F + 2yh L×d + 2(ym - zm) Sd
+// d = 0 leaves the isotropic block uf = ya I, wt = yc I, es = zm I (a self block).
+template <class T>
+SK_INLINE void addScalarFormsTimesMoments(const PairScalarsFTS<T>& s, const T d[3], const T F[3], const T L[3],
+                                          const T S[5], T U[3], T W[3], T E[5]) {
+  T Sm[3][3];
+  symmetricTracelessToMatrix(S, Sm);
+  const T Sd[3] = {Sm[0][0] * d[0] + Sm[0][1] * d[1] + Sm[0][2] * d[2], Sm[1][0] * d[0] + Sm[1][1] * d[1] + Sm[1][2] * d[2],
+                   Sm[2][0] * d[0] + Sm[2][1] * d[1] + Sm[2][2] * d[2]};
+  const T dF = d[0] * F[0] + d[1] * F[1] + d[2] * F[2], dL = d[0] * L[0] + d[1] * L[1] + d[2] * L[2];
+  const T dSd = d[0] * Sd[0] + d[1] * Sd[1] + d[2] * Sd[2];
+  const T Lxd[3] = {L[1] * d[2] - L[2] * d[1], L[2] * d[0] - L[0] * d[2], L[0] * d[1] - L[1] * d[0]};
+  const T Fxd[3] = {F[1] * d[2] - F[2] * d[1], F[2] * d[0] - F[0] * d[2], F[0] * d[1] - F[1] * d[0]};
+  const T dxSd[3] = {d[1] * Sd[2] - d[2] * Sd[1], d[2] * Sd[0] - d[0] * Sd[2], d[0] * Sd[1] - d[1] * Sd[0]};
+  const T uD = (s.xa - s.ya) * dF + (s.xgTilde - T(2) * s.ygTilde) * dSd, wD = (s.xc - s.yc) * dL;
+  const T alpha = (s.xg - T(2) * s.yg) * dF + (T(1.5) * s.xm - T(2) * s.ym + T(0.5) * s.zm) * dSd;
+  T A[3][3];
+  for (int a = 0; a < 3; ++a) {
+    U[a] += s.ya * F[a] + uD * d[a] + s.ybTilde * Lxd[a] + T(2) * s.ygTilde * Sd[a];
+    W[a] += s.yb * Fxd[a] + s.yc * L[a] + wD * d[a] + T(2) * s.yhTilde * dxSd[a];
+    const T v = T(2) * (s.yg * F[a] + s.yh * Lxd[a] + (s.ym - s.zm) * Sd[a]) + alpha * d[a];
+    for (int b = 0; b < 3; ++b) A[a][b] = v * d[b];
+  }
+  T e[5];
+  symmetricTracelessFromMatrix(A, e);
+  for (int k = 0; k < 5; ++k) E[k] += s.zm * S[k] + e[k];
+}
+
 
 // ---- Pressure-moment blocks (see "The compressible-solvent pressure moment" at the top) ----------
 // The 12th row and column of a pair (receiver i, source j) or self block, beyond the FTS 11x11:

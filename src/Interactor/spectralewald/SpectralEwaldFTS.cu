@@ -30,7 +30,11 @@ namespace stokesian {
 
 namespace {
 
-constexpr int blockEntries = 121;  // 11 x 11
+// A stored FTS block of the real-space matrix (see the header): dense on the image path (the
+// 11 x 11 entries, a sum over images), in scalar forms on the neighbour-list path (one image: the
+// 15 scalars of PairScalarsFTS, times 1/8πη, and d, the block pairBlocksFromScalars(s, d)).
+constexpr int denseBlockEntries = 121;
+constexpr int formBlockEntries = 18;
 constexpr int pressureBlockEntries = 17;  // up(3), ep(5), pf(3), ps(5), pp (see the header)
 
 // The real-space matrix's arrays: allocated to their need at first, and when a later
@@ -44,10 +48,11 @@ void reserveEntries(DeviceBuffer<T>& buffer, std::size_t need) {
 
 // Bytes of the real-space matrix (see the header) with `entries` blocks in its symmetric pattern,
 // `stored` of them stored: per pattern block its column, row and stored-block index (and, with the
-// pressure option, its 17 pressure entries); per stored block 121 entries.
-double realSpaceMatrixBytes(double entries, double stored, bool pressure) {
+// pressure option, its 17 pressure entries); per stored block `storedEntries` (121 dense, 18 in
+// scalar forms).
+double realSpaceMatrixBytes(double entries, double stored, bool pressure, int storedEntries) {
   return entries * (3 * sizeof(int) + (pressure ? pressureBlockEntries * sizeof(real) : 0)) +
-         stored * blockEntries * sizeof(real);
+         stored * storedEntries * sizeof(real);
 }
 
 // ---- The Gaussian of Eq. (41) on the fractional grid, and its Cartesian derivatives ------------
@@ -118,7 +123,7 @@ SK_INLINE GaussianDerivatives derivatives(const GaussianGrid& g, real h, Real3 w
 // Step 1: H(t) = Σ_j [(1 + a_j²∇²/6) F_j + ½ ∇ × T_j - (1 + a_j²∇²/10) S_j·∇] h(t - t_j).
 // load() takes particle p's window and moments, node() adds its contribution at one support node
 // (ii, jj, kk) < P; operator() is the portable path (one thread per particle, its whole support),
-// warpTransfer (CUDA, runTransfer) the tuned one (one warp per particle, the support split over its
+// warpShare (CUDA, runOneWarpEach) the tuned one (one warp per particle, the support split over its
 // lanes).
 struct SpreadFTS {
   GaussianGrid g;
@@ -268,13 +273,13 @@ struct GatherFTS {
 // nodes leaves the GPU all but idle; a warp per particle gives it 32 times the threads.
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
 // Lane `lane` of particle p's warp: its share of the support.
-__device__ __forceinline__ void warpTransfer(const SpreadFTS& spread, int p, int lane) {
+__device__ __forceinline__ void warpShare(const SpreadFTS& spread, int p, int lane) {
   const int P = spread.g.P, total = P * P * P;
   SpreadFTS::Source s;
   spread.load(p, s);
   for (int t = lane; t < total; t += 32) spread.node(s, t % P, (t / P) % P, t / (P * P));
 }
-__device__ __forceinline__ void warpTransfer(const GatherFTS& gather, int p, int lane) {
+__device__ __forceinline__ void warpShare(const GatherFTS& gather, int p, int lane) {
   const int P = gather.g.P, total = P * P * P;
   GatherFTS::Receiver r;
   gather.load(p, r);
@@ -285,29 +290,31 @@ __device__ __forceinline__ void warpTransfer(const GatherFTS& gather, int p, int
   if (lane == 0) gather.store(p, sums);
 }
 
-template <class Transfer>
-__global__ void __launch_bounds__(32 * detail::tunedWarpsPerBlock) transferWarpKernel(Transfer transfer, int n) {
+// Item p of `work` (a transfer, or the scalar-form SpMV below) by one warp: warpShare(work, p, lane),
+// found by argument-dependent lookup at instantiation.
+template <class Work>
+__global__ void __launch_bounds__(32 * detail::tunedWarpsPerBlock) oneWarpEachKernel(Work work, int n) {
   const int p = detail::tunedParticle(n);
   if (p < 0) return;  // the whole warp: its lanes share p
-  warpTransfer(transfer, p, threadIdx.x & 31);
+  warpShare(work, p, threadIdx.x & 31);
 }
 #endif
 
-// Spread or gather (SpreadFTS, GatherFTS) for the n particles: one warp each on CUDA when `warps`,
-// else one thread each.
-template <class Transfer>
-void runTransfer(const Transfer& transfer, int n, bool warps, const Stream& stream) {
+// work(p) for the n items p: one warp each (warpShare) on CUDA when `warps`, else one thread each
+// (the portable operator()).
+template <class Work>
+void runOneWarpEach(const Work& work, int n, bool warps, const Stream& stream) {
   if (n == 0) return;
 #if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
   if (warps) {
-    transferWarpKernel<Transfer><<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
-                                   static_cast<cudaStream_t>(stream.native())>>>(transfer, n);
-    SK_CUDA_CHECK_LAUNCH(transferWarpKernel);
+    oneWarpEachKernel<Work><<<detail::tunedBlocks(n), 32 * detail::tunedWarpsPerBlock, 0,
+                              static_cast<cudaStream_t>(stream.native())>>>(work, n);
+    SK_CUDA_CHECK_LAUNCH(oneWarpEachKernel);
     return;
   }
 #endif
   (void)warps;
-  parallelFor(n, transfer, stream);
+  parallelFor(n, work, stream);
 }
 
 // Step 3: Ĝ = e^{θq²/4ξ²} g₁(Bq) Ĥ /(ηV M³) on the R2C half spectrum of 3 grids, and (hybrid)
@@ -372,6 +379,22 @@ struct WaveMultiply {
 
 // ---- Real-space block-CSR matrix -----------------------------------------------------------------
 
+// A block in scalar forms (formBlockEntries): the 15 scalars in PairScalarsFTS's order, then d.
+// PairScalarsFTS is 15 T in a row (its fields are read as an array, checked here).
+static_assert(sizeof(grandmobility::PairScalarsFTS<double>) == 15 * sizeof(double) &&
+                  sizeof(grandmobility::PairScalarsFTS<real>) == 15 * sizeof(real),
+              "PairScalarsFTS holds its 15 scalars contiguously");
+SK_INLINE void storeFormBlock(const grandmobility::PairScalarsFTS<double>& s, const double d[3], real* out) {
+  const double* v = &s.xa;
+  for (int k = 0; k < 15; ++k) out[k] = real(v[k]);
+  for (int c = 0; c < 3; ++c) out[15 + c] = real(d[c]);
+}
+SK_INLINE void loadFormBlock(const real* in, grandmobility::PairScalarsFTS<real>& s, real d[3]) {
+  real* v = &s.xa;
+  for (int k = 0; k < 15; ++k) v[k] = in[k];
+  for (int c = 0; c < 3; ++c) d[c] = in[15 + c];
+}
+
 struct RealSpaceGeometry {
   Box box;
   NeighbourListView list;
@@ -389,20 +412,35 @@ struct RealSpaceGeometry {
     double r[3];
     return i < j ? pair(i, j, r) : pair(j, i, r);
   }
-  // The (i, j) block of 𝔐^R (FTS and/or pressure, null skips), in double.
-  SK_HD void blocks(int i, int j, double xi, double eta, grandmobility::PairBlocksFTS<double>* fts,
-                    grandmobility::PairBlocksPressure<double>* pressure) const {
+  // The (i, j) FTS block of 𝔐^R in scalar forms (one image): the 15 scalars of
+  // ewaldRealSpacePairScalarsFTS over 8πη and d = -r̂, the block ewaldRealSpacePairBlocksFTS builds
+  // from them; the diagonal (ewaldRealSpaceSelfBlocksFTS, isotropic) as ya, yc, zm with d = 0.
+  static constexpr int storedEntries = formBlockEntries;
+  SK_HD void storeFTS(int i, int j, double xi, double eta, real* out) const {
     const double ai = radius[i];
+    grandmobility::PairScalarsFTS<double> s = {};
+    double d[3] = {0, 0, 0};
     if (j == i) {
-      if (fts) *fts = grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta);
-      if (pressure) *pressure = grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta);
-      return;
+      const grandmobility::PairBlocksFTS<double> b = grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta);
+      s.ya = b.uf[0][0], s.yc = b.wt[0][0], s.zm = b.es[0][0];
+    } else {
+      double r[3];
+      pair(i, j, r);
+      const double distance = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), scale = 1 / (8 * pi * eta);
+      s = grandmobility::ewaldRealSpacePairScalarsFTS<double>(distance, ai, radius[j], xi);
+      double* v = &s.xa;
+      for (int k = 0; k < 15; ++k) v[k] *= scale;
+      for (int c = 0; c < 3; ++c) d[c] = -r[c] / distance;
     }
+    storeFormBlock(s, d, out);
+  }
+  // The (i, j) pressure block of 𝔐^R, in double.
+  SK_HD grandmobility::PairBlocksPressure<double> pressure(int i, int j, double xi, double eta) const {
+    const double ai = radius[i];
+    if (j == i) return grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta);
     double r[3];
     pair(i, j, r);
-    const double aj = radius[j];
-    if (fts) *fts = grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, aj, xi, eta);
-    if (pressure) *pressure = grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, aj, xi, eta);
+    return grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, radius[j], xi, eta);
   }
 };
 
@@ -525,9 +563,9 @@ struct FillBlockIndex {
   }
 };
 
-// One thread per block k = (i, j) of the pattern: for j >= i the stored FTS block (Geometry::blocks:
-// ewaldRealSpacePairBlocksFTS, ewaldRealSpaceSelfBlocksFTS on the diagonal, summed over images on
-// the image path) and, with pressureValue, every block's pressure block (not symmetric: all stored).
+// One thread per block k = (i, j) of the pattern: for j >= i the stored FTS block (Geometry::storeFTS:
+// in scalar forms on the neighbour-list path, dense and summed over images on the image path) and,
+// with pressureValue, every block's pressure block (Geometry::pressure; not symmetric: all stored).
 // A row holds a few hundred blocks at the automatic parameters, so a thread per row would leave
 // the GPU idle.
 template <class Geometry>
@@ -543,12 +581,9 @@ struct FillBlocks {
   SK_HD void operator()(int k) const {
     const int i = blockRow[k], j = column[k];
     const bool stored = j >= i;
-    if (!stored && !pressureValue) return;
-    grandmobility::PairBlocksFTS<double> fts;
-    grandmobility::PairBlocksPressure<double> pressure;
-    g.blocks(i, j, xi, eta, stored ? &fts : nullptr, pressureValue ? &pressure : nullptr);
-    if (stored) storeBlock(fts, value + std::ptrdiff_t(blockIndex[k]) * blockEntries);
-    if (pressureValue) storePressureBlock(pressure, pressureValue + std::ptrdiff_t(k) * pressureBlockEntries);
+    if (stored) g.storeFTS(i, j, xi, eta, value + std::ptrdiff_t(blockIndex[k]) * Geometry::storedEntries);
+    if (pressureValue)
+      storePressureBlock(g.pressure(i, j, xi, eta), pressureValue + std::ptrdiff_t(k) * pressureBlockEntries);
   }
 };
 
@@ -625,23 +660,35 @@ struct ImageGeometry {
     lattice.forEachImage(t, false, [&](const double r[3]) { any = any || r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < rc2; });
     return any;
   }
-  // The (i, j) block of 𝔐^R: the sum over the images within r_c of the pair blocks, plus on the
-  // diagonal the self blocks and the sphere's own images n ≠ 0; accumulated in double.
-  SK_HD void blocks(int i, int j, double xi, double eta, grandmobility::PairBlocksFTS<double>* fts,
-                    grandmobility::PairBlocksPressure<double>* pressure) const {
-    const double ai = radius[i], aj = radius[j];
-    if (fts) *fts = j == i ? grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta) : grandmobility::PairBlocksFTS<double>{};
-    if (pressure)
-      *pressure = j == i ? grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta)
-                         : grandmobility::PairBlocksPressure<double>{};
+  // The (i, j) blocks of 𝔐^R: the sum over the images within r_c of the pair blocks, plus on the
+  // diagonal the self blocks and the sphere's own images n ≠ 0; accumulated in double. The FTS
+  // block is stored dense (a sum over images has no single d).
+  static constexpr int storedEntries = denseBlockEntries;
+  template <class Visit>
+  SK_HD void forEachImageWithin(int i, int j, Visit&& visit) const {
     double t[3];
     lattice.reduce(x[i], x[j], t);
     lattice.forEachImage(t, j == i, [&](const double r[3]) {
-      if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] >= rc2) return;
-      if (fts) addBlocks(*fts, grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, aj, xi, eta));
-      if (pressure)
-        addPressureBlocks(*pressure, grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, aj, xi, eta));
+      if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < rc2) visit(r);
     });
+  }
+  SK_HD void storeFTS(int i, int j, double xi, double eta, real* out) const {
+    const double ai = radius[i], aj = radius[j];
+    grandmobility::PairBlocksFTS<double> b =
+        j == i ? grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta) : grandmobility::PairBlocksFTS<double>{};
+    forEachImageWithin(i, j, [&](const double r[3]) {
+      addBlocks(b, grandmobility::ewaldRealSpacePairBlocksFTS<double>(r[0], r[1], r[2], ai, aj, xi, eta));
+    });
+    storeBlock(b, out);
+  }
+  SK_HD grandmobility::PairBlocksPressure<double> pressure(int i, int j, double xi, double eta) const {
+    const double ai = radius[i], aj = radius[j];
+    grandmobility::PairBlocksPressure<double> b = j == i ? grandmobility::ewaldRealSpaceSelfBlocksPressure<double>(ai, xi, eta)
+                                                         : grandmobility::PairBlocksPressure<double>{};
+    forEachImageWithin(i, j, [&](const double r[3]) {
+      addPressureBlocks(b, grandmobility::ewaldRealSpacePairBlocksPressure<double>(r[0], r[1], r[2], ai, aj, xi, eta));
+    });
+    return b;
   }
 };
 
@@ -690,17 +737,12 @@ struct FillImageColumns {
 
 // [U; W; E]_i (+)= Σ_k B_k [F; T; S]_column(k), B_k the stored block blockIndex[k] for column(k) ≥ i
 // and its transpose otherwise (𝔐^R is symmetric, only the upper blocks are stored; see the header),
-// in two passes. Pass 1, one item per (row i, slice s, group of `Components` output components),
-// the group fastest: those rows of the blocks in the s-th of `slices` equal parts of block row i
-// against [F; T; S]_j. On the GPU a group is one component: the 11 items of a slice read their
-// block's 121 contiguous entries together (a row of it, or a column for a transposed block), and
-// the slices give the GPU enough independent work for a few hundred particles (one thread per row
-// would run hundreds of blocks in sequence). On the CPU an item is a whole row (11 components, one
-// slice), which vectorises. Pass 2 sums the slices of each row.
-template <int Components>
-struct SpMVSlices {
-  static_assert(11 % Components == 0, "the 11 components split into equal groups");
-  static constexpr int groups = 11 / Components;
+// in two passes: pass 1 sums the blocks of each slice of a block row (SpMVSlices for dense blocks,
+// the image path; SpMVForms for blocks in scalar forms, the neighbour-list path), pass 2
+// (SpMVCombine) sums the slices of each row.
+
+// What both pass-1 forms share: the pattern, the stored blocks, the moments and the slices.
+struct SpMVRows {
   const int* rowStart;
   const int* column;
   const int* blockIndex;
@@ -711,16 +753,42 @@ struct SpMVSlices {
   int slices;
   real* partial;  // 11 per (row, slice)
 
-  SK_HD void operator()(int item) const {
-    const int group = item % groups, rowSlice = item / groups, s = rowSlice % slices, i = rowSlice / slices;
+  // The row i of item rowSlice and its slice's blocks [first, last).
+  SK_HD void slice(int rowSlice, int& i, int& first, int& last) const {
+    const int s = rowSlice % slices;
+    i = rowSlice / slices;
     const int begin = rowStart[i], end = rowStart[i + 1], share = (end - begin + slices - 1) / slices;
-    const int first = begin + s * share, last = first + share < end ? first + share : end;
+    first = begin + s * share, last = first + share < end ? first + share : end;
+  }
+  // [F; T; S]_j
+  SK_HD void moments(int j, real x[11]) const {
+    x[0] = F[j].x, x[1] = F[j].y, x[2] = F[j].z, x[3] = T[j].x, x[4] = T[j].y, x[5] = T[j].z;
+    for (int k = 0; k < 5; ++k) x[6 + k] = S[5 * j + k];
+  }
+};
+
+// SpMVSlices: one item per (row i, slice s, group of `Components` output components), the group
+// fastest: those rows of the blocks in the s-th of `slices` equal parts of block row i against
+// [F; T; S]_j. On the GPU a group is one component: the 11 items of a slice read their block's 121
+// contiguous entries together (a row of it, or a column for a transposed block), and the slices give
+// the GPU enough independent work for a few hundred particles (one thread per row would run
+// hundreds of blocks in sequence). On the CPU an item is a whole row (11 components, one slice),
+// which vectorises.
+template <int Components>
+struct SpMVSlices : SpMVRows {
+  static_assert(11 % Components == 0, "the 11 components split into equal groups");
+  static constexpr int groups = 11 / Components;
+
+  SK_HD void operator()(int item) const {
+    const int group = item % groups, rowSlice = item / groups;
+    int i, first, last;
+    slice(rowSlice, i, first, last);
     real y[Components] = {};
     for (int k = first; k < last; ++k) {
       const int j = column[k];
-      const real x[11] = {F[j].x, F[j].y, F[j].z, T[j].x, T[j].y, T[j].z,
-                          S[5 * j], S[5 * j + 1], S[5 * j + 2], S[5 * j + 3], S[5 * j + 4]};
-      const real* b = value + std::ptrdiff_t(blockIndex[k]) * blockEntries;
+      real x[11];
+      moments(j, x);
+      const real* b = value + std::ptrdiff_t(blockIndex[k]) * denseBlockEntries;
       if (j >= i) {
         for (int a = 0; a < Components; ++a) {
           const real* row = b + 11 * (Components * group + a);
@@ -740,6 +808,47 @@ struct SpMVSlices {
     for (int a = 0; a < Components; ++a) partial[std::ptrdiff_t(rowSlice) * 11 + Components * group + a] = y[a];
   }
 };
+
+// Pass 1 for blocks in scalar forms: one item per (row i, slice s) of the `slices` equal parts of
+// block row i; each block is applied by addScalarFormsTimesMoments, with transposedScalars for the
+// lower blocks (column < i). On the CPU one thread per item (a whole row, one slice); on the GPU one
+// warp per item (warpShare: lane l takes the slice's blocks l, l + 32, ..., so that the warp reads
+// 32 neighbouring columns and, in the upper part, 32 neighbouring stored blocks; the lanes' sums
+// are combined by shuffles) and as many slices as fill the GPU at small N.
+struct SpMVForms : SpMVRows {
+  // y += the blocks first + offset, first + offset + stride, ... of item rowSlice's slice
+  SK_HD void sum(int rowSlice, int offset, int stride, real y[11]) const {
+    int i, first, last;
+    slice(rowSlice, i, first, last);
+    for (int k = first + offset; k < last; k += stride) {
+      const int j = column[k];
+      real x[11];
+      moments(j, x);
+      grandmobility::PairScalarsFTS<real> scalars;
+      real d[3];
+      loadFormBlock(value + std::ptrdiff_t(blockIndex[k]) * formBlockEntries, scalars, d);
+      grandmobility::addScalarFormsTimesMoments(j >= i ? scalars : grandmobility::transposedScalars(scalars), d, x,
+                                                x + 3, x + 6, y, y + 3, y + 6);
+    }
+  }
+  SK_HD void store(int rowSlice, const real y[11]) const {
+    for (int a = 0; a < 11; ++a) partial[std::ptrdiff_t(rowSlice) * 11 + a] = y[a];
+  }
+  SK_HD void operator()(int rowSlice) const {
+    real y[11] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+    sum(rowSlice, 0, 1, y);
+    store(rowSlice, y);
+  }
+};
+#if STOKESIAN_BACKEND_CUDA && defined(__CUDACC__)
+__device__ __forceinline__ void warpShare(const SpMVForms& spmv, int rowSlice, int lane) {
+  real y[11] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  spmv.sum(rowSlice, lane, 32, y);
+  for (int a = 0; a < 11; ++a)
+    for (int offset = 16; offset > 0; offset >>= 1) y[a] += __shfl_xor_sync(detail::fullWarp, y[a], offset);
+  if (lane == 0) spmv.store(rowSlice, y);
+}
+#endif
 
 struct SpMVCombine {
   const real* partial;
@@ -930,7 +1039,8 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
   auto matrixBytes = [&](double rc) {
     const double entries = double(n) * perRowWithin(rc);
     const double list = imageSum(rc) ? 0.0 : 1.5 * double(n) * perRowWithin(rc + skin) * sizeof(int);
-    return realSpaceMatrixBytes(entries, 0.5 * (entries + n), p.pressure) + list;
+    const int storedEntries = imageSum(rc) ? denseBlockEntries : formBlockEntries;
+    return realSpaceMatrixBytes(entries, 0.5 * (entries + n), p.pressure, storedEntries) + list;
   };
   // The matrix and grids this object already holds (a new choice after N or the box changed) are
   // reused, so their bytes count as available (chosen_.matrixBytes: the last assembly's, else 0).
@@ -1144,12 +1254,16 @@ void SpectralEwaldFTS::assembleRealSpace() {
   stream.synchronize();
   memory::copyToHost(&stored, storedStart_.data() + n, sizeof(int));
   chosen_.storedBlocks = stored;
-  reserveEntries(blocks_, std::size_t(stored) * blockEntries);
-  // The SpMV's slices per block row: on the GPU enough (row, slice, component) items to fill it
-  // (~2^18 threads), each slice at least 8 blocks long; on the CPU whole rows keep the threads busy.
+  const int storedEntries = chosen_.imageSum ? denseBlockEntries : formBlockEntries;
+  reserveEntries(blocks_, std::size_t(stored) * storedEntries);
+  // The SpMV's slices per block row: on the GPU enough work items to fill it, dense (row, slice,
+  // component) items ~2^18 threads with slices of at least 8 blocks, scalar-form (row, slice) warps
+  // ~2^14 with at least 64 blocks (two per lane); on the CPU whole rows keep the threads busy.
   const int blocksPerRow = std::max(1, total / std::max(1, n));
-  const int fillGpu = int((std::int64_t(1) << 18) / (11 * std::int64_t(std::max(1, n))));
-  rowSlices_ = backendIsCuda ? std::max(1, std::min(fillGpu, blocksPerRow / 8)) : 1;
+  const std::int64_t rows = std::max(1, n);
+  const int fillGpu = chosen_.imageSum ? int((std::int64_t(1) << 18) / (11 * rows)) : int((std::int64_t(1) << 14) / rows);
+  const int shortest = chosen_.imageSum ? 8 : 64;
+  rowSlices_ = backendIsCuda ? std::max(1, std::min(fillGpu, blocksPerRow / shortest)) : 1;
   slicePartials_.resize(std::size_t(n) * rowSlices_ * 11);
   real* pressureValue = nullptr;
   if (parameters_.pressure) {
@@ -1182,12 +1296,18 @@ void SpectralEwaldFTS::realSpace(const Real3* F, const Real3* T, const real* S, 
                                  const real* sp, real* P) {
   const int n = particles_->size();
   const Stream& stream = particles_->system().stream();
-  constexpr int components = backendIsCuda ? 1 : 11;
-  using Slices = SpMVSlices<components>;
-  parallelFor(n * rowSlices_ * Slices::groups,
-              Slices{rowStart_.data(), column_.data(), blockIndex_.data(), blocks_.data(), F, T, S, rowSlices_,
-                     slicePartials_.data()},
-              stream);
+  if (chosen_.imageSum) {
+    constexpr int components = backendIsCuda ? 1 : 11;
+    using Slices = SpMVSlices<components>;
+    parallelFor(n * rowSlices_ * Slices::groups,
+                Slices{{rowStart_.data(), column_.data(), blockIndex_.data(), blocks_.data(), F, T, S, rowSlices_,
+                        slicePartials_.data()}},
+                stream);
+  } else {
+    runOneWarpEach(SpMVForms{{rowStart_.data(), column_.data(), blockIndex_.data(), blocks_.data(), F, T, S, rowSlices_,
+                              slicePartials_.data()}},
+                   n * rowSlices_, true, stream);
+  }
   parallelFor(n, SpMVCombine{slicePartials_.data(), rowSlices_, add, U, W, E}, stream);
   if (P) parallelFor(n, SpMVPressure{rowStart_.data(), column_.data(), pressureBlocks_.data(), F, S, sp, add, U, E, P}, stream);
 }
@@ -1222,7 +1342,7 @@ void SpectralEwaldFTS::waveSpace(const Real3* F, const Real3* T, const real* S, 
   grid_.fillZero(stream);
   // The pressure transforms only when the pressure moments go in or the pressure row comes out.
   const bool pressure = parameters_.pressure && (sp || P);
-  runTransfer(SpreadFTS{g, p.positions().data(), p.radii().data(), F, T, S, grid_.data(), pressure ? sp : nullptr},
+  runOneWarpEach(SpreadFTS{g, p.positions().data(), p.radii().data(), F, T, S, grid_.data(), pressure ? sp : nullptr},
             p.size(), parameters_.warpTransfers, stream);
   (pressure ? forwardPressurePlan_ : forwardPlan_)->forward(grid_.data(), spectrum_.data());
   const Real3 L = box_.lengths();
@@ -1243,7 +1363,7 @@ void SpectralEwaldFTS::waveSpace(const Real3* F, const Real3* T, const real* S, 
                               hybrid ? 6 : 3};
   parallelFor(modes, multiply, stream);
   (pressure ? inversePressurePlan_ : inversePlan_)->inverse(spectrum_.data(), grid_.data());
-  runTransfer(GatherFTS{g, p.positions().data(), p.radii().data(), grid_.data(), hybrid ? grid_.data() + 3 * points : nullptr,
+  runOneWarpEach(GatherFTS{g, p.positions().data(), p.radii().data(), grid_.data(), hybrid ? grid_.data() + 3 * points : nullptr,
                       add, U, W, E, pressure ? grid_.data() + (hybrid ? 6 : 3) * points : nullptr, pressure ? P : nullptr},
             p.size(), parameters_.warpTransfers, stream);
 }
@@ -1379,7 +1499,7 @@ void SpectralEwaldFTS::spread(const DeviceBuffer<Real3>& F, const DeviceBuffer<R
   const std::size_t M = std::size_t(chosen_.grid);
   grid.resize(3 * M * M * M);
   grid.fillZero(p.system().stream());
-  runTransfer(SpreadFTS{gaussianGrid(box_, chosen_), p.positions().data(), p.radii().data(), F.data(), T.data(),
+  runOneWarpEach(SpreadFTS{gaussianGrid(box_, chosen_), p.positions().data(), p.radii().data(), F.data(), T.data(),
                       S.data(), grid.data()},
             p.size(), parameters_.warpTransfers, p.system().stream());
 }
@@ -1393,7 +1513,7 @@ void SpectralEwaldFTS::gatherRealSpace(const DeviceBuffer<real>& grid, DeviceBuf
           3 * M * M * M);
   const int n = p.size();
   U.resize(n), W.resize(n), E.resize(5 * std::size_t(n));
-  runTransfer(GatherFTS{gaussianGrid(box_, chosen_), p.positions().data(), p.radii().data(), grid.data(), nullptr, false,
+  runOneWarpEach(GatherFTS{gaussianGrid(box_, chosen_), p.positions().data(), p.radii().data(), grid.data(), nullptr, false,
                       U.data(), W.data(), E.data()},
             n, parameters_.warpTransfers, p.system().stream());
 }

@@ -30,14 +30,23 @@
 // as `real`) as a symmetric block-CSR matrix, one block row per particle in storage order:
 //     rowStart[N + 1], column[nnzb] (ascending, the diagonal always present; the pattern is
 //     symmetric, decided for the ordered pair (min(i, j), max(i, j))), blockIndex[nnzb],
-//     value[121 x stored blocks] (block row-major 11x11: rows [U(3) W(3) E(5)], columns [F(3) T(3) S(5)])
+//     value[stored blocks x 18 or 121] (below)
 // 𝔐^R is symmetric (the (j, i) block is the transpose of the (i, j) block: reciprocity, Eq. (11)
 // with S, E in the orthonormal basis; test_ewald_fts checks the blocks), so only the blocks with
-// column ≥ row are stored (about half: a block costs 121 reals, an index 4 bytes); blockIndex[k]
-// is block k's own stored block for column ≥ row and its transpose's otherwise. Counted per row,
+// column ≥ row are stored; blockIndex[k] is block k's own stored block for column ≥ row and its
+// transpose's otherwise. A stored block is
+//  * on the neighbour-list path (one image per pair) in SCALAR FORMS, 18 reals: the 15 scalars of
+//    ewaldRealSpacePairScalarsFTS (over 8πη) and d = -r̂, from which the SpMV contracts the tensor
+//    forms with the moments directly (GrandMobilityFTS.h: addScalarFormsTimesMoments, and
+//    transposedScalars for a lower block); the self block, isotropic, as ya, yc, zm with d = 0;
+//  * on the image path (a sum over images has no single d) DENSE, 121 reals (block row-major 11x11:
+//    rows [U(3) W(3) E(5)], columns [F(3) T(3) S(5)]).
+// The scalar forms take 6.7x less memory than dense blocks and the SpMV, memory-bound, reads that
+// much less (about 150 operations per block instead of 121 multiply-adds). Counted per row,
 // then filled (the pattern per row; then one thread per block, which computes it if stored and,
 // with the pressure option, its pressure block), applied by an SpMV over the pattern that reads
-// the lower blocks transposed. Overlapping spheres (r ≤ a_i + a_j for
+// the lower blocks transposed (on CUDA one warp per block row, or per slice of it at small N).
+// Overlapping spheres (r ≤ a_i + a_j for
 // any image, a sphere's own images included) are rejected, naming the pair.
 //
 // ---- Wave space: Spectral Ewald (Secs. 3.1-3.2, Eqs. (39)-(48)) ----------------------------------
@@ -109,11 +118,11 @@
 //    choice no longer does. An explicit ξ gives r_c = s/ξ, an explicit r_c gives ξ = s/r_c, both
 //    explicit are used as given; either is refused (naming r_c and the box) when K_d > maxImageRange.
 // Memory: the real-space matrix holds ~N (1 + n (4π/3) r_c³) blocks in its pattern, about half of
-// them stored (121 reals: 484 bytes in float, ~254 bytes per pattern block with the indices), which
-// at φ = 0.1, ε = 1e-3 and the r_c ≈ 20 a₁ of the cost model is ~4 GB for N = 3·10⁴. At N = 10⁶
-// (λ = 2, y₂ = 0.5) with an H100's 84 GB free: φ = 0.1 fits at ε = 1e-3 and 1e-4 (matrix 36 and
-// 42 GB), φ = 0.45 at 1e-3 with r_c at its floor s a_max (47 GB), φ = 0.45 at 1e-4 does not (61 GB
-// at the floor; measured with benchmark_se_fts --memory-gb 84).
+// them stored: in float 48 bytes per pattern block on the neighbour-list path (three 4-byte indices
+// and half of 18 reals), 254 on the image path (121 reals), plus ~6 bytes per block of neighbour
+// list. At φ = 0.45, ε = 1e-3 and the cost model's r_c (13.1 at N = 10⁴, λ = 2, y₂ = 0.5) that is
+// 0.28 GB for N = 10⁴ (5.7·10⁶ blocks; measured on the CPU). Dense blocks on that path had needed 61
+// GB at N = 10⁶, φ = 0.45, ε = 1e-4 at r_c's floor: more than an H100 holds.
 // The automatic r_c is therefore the cheapest candidate whose estimated matrix fits
 // Parameters::maxMatrixBytes (default: 80% of the memory available at the choice — free, plus the
 // matrix and grids this object already holds, which a new choice reuses — less the estimated
