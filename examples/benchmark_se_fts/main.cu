@@ -18,9 +18,12 @@
 // "failure": the message} instead, and the next case runs.
 //   benchmark_se_fts [--min-n 1000] [--max-n 100000] [--phi 0.1,0.45] [--tolerance 1e-3,1e-4]
 //                    [--reps 5] [--max-reference-n 10000] [--transfers warp|portable] [--memory-gb G]
+//                    [--r-cut-scale 1]
 // --transfers: the particle-grid transfers on CUDA (SpectralEwaldFTS::Parameters::warpTransfers; the
 // CPU always runs the portable path); --memory-gb G (CUDA): run as on a card with G GB free (the rest
-// is held), for the memory-bound parameter choice at the largest N; 0: all of it.
+// is held), for the memory-bound parameter choice at the largest N; 0: all of it. --r-cut-scale
+// c1,c2,...: each case also with r_c = c times the automatic one (ξ = s/r_c and M follow: the rules'
+// trade between real and wave space, for the cost model's constants), "r_cut_scale" in the line.
 #include <stokesian.h>
 
 #include <algorithm>
@@ -28,6 +31,7 @@
 #include <cstdio>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace stokesian;
@@ -66,7 +70,8 @@ std::string jsonEscaped(const std::string& s) {
 int main(int argc, char** argv) {
   System system(argc, argv);
   system.requireOnlyOptions(
-      {"--min-n", "--max-n", "--phi", "--tolerance", "--reps", "--max-reference-n", "--transfers", "--memory-gb"});
+      {"--min-n", "--max-n", "--phi", "--tolerance", "--reps", "--max-reference-n", "--transfers", "--memory-gb",
+       "--r-cut-scale"});
   const std::string transfers = system.option("--transfers", "warp", {"warp", "portable"});
   // A smaller card's memory: what is free beyond --memory-gb is held for the whole run, so that
   // the parameter choice (which budgets the free memory) sees what that card would have.
@@ -81,6 +86,11 @@ int main(int argc, char** argv) {
   const long minN = system.option("--min-n", 1000L), maxN = system.option("--max-n", 100000L);
   const std::vector<double> phis = system.option("--phi", std::vector<double>{0.1, 0.45});
   const std::vector<double> tolerances = system.option("--tolerance", std::vector<double>{1e-3, 1e-4});
+  const std::vector<double> cutoffScales = system.option("--r-cut-scale", std::vector<double>{1});
+  for (double c : cutoffScales) require(c > 0, "benchmark_se_fts: --r-cut-scale must be positive, got ", c);
+  std::vector<std::pair<double, double>> cases;  // (tolerance, r_c scale)
+  for (double tolerance : tolerances)
+    for (double c : cutoffScales) cases.emplace_back(tolerance, c);
   const int reps = system.option("--reps", 5);
   const long maxReferenceN = system.option("--max-reference-n", 10000L);
   require(reps > 0, "benchmark_se_fts: --reps must be positive, got ", reps);
@@ -117,11 +127,12 @@ int main(int argc, char** argv) {
       const DeviceBuffer<Real3> dF(F), dT(T);
       const DeviceBuffer<real> dS(std::vector<real>(in.begin() + seg.stresslet(), in.end()));
       const DeviceBuffer<real> dIn(in);
-      for (double tolerance : tolerances) {
+      for (const auto& [tolerance, cutoffScale] : cases) {
         try {
           SpectralEwaldFTS::Parameters p;
           p.tolerance = tolerance;
           p.warpTransfers = transfers == "warp";
+          if (cutoffScale != 1) p.rCut = cutoffScale * SpectralEwaldFTS(p).chooseParameters(box, int(n), particles.maxRadius()).rCut;
           SpectralEwaldFTS far(p);
           Timer timer(system.stream());
           far.setConfiguration(particles, box, eta);
@@ -150,13 +161,13 @@ int main(int argc, char** argv) {
             error = maxRelativeError(out.toHost(), want.toHost(), int(n));
           }
           const SpectralEwaldFTS::Chosen& c = far.chosen();
-          std::printf("{\"what\": \"se_fts\", \"N\": %ld, \"phi\": %g, \"lambda\": 2, \"y2\": 0.5, \"tolerance\": %g, "
+          std::printf("{\"what\": \"se_fts\", \"N\": %ld, \"phi\": %g, \"lambda\": 2, \"y2\": 0.5, \"tolerance\": %g, \"r_cut_scale\": %g, "
                       "\"time_setup_s\": %.5g, \"time_apply_s\": %.5g, \"time_real_s\": %.5g, \"time_wave_s\": %.5g, "
                       "\"time_spread_s\": %.5g, \"time_gather_s\": %.5g, \"time_fft_and_scaling_s\": %.5g, \"error\": %.3g, "
                       "\"xi\": %.5g, \"r_cut\": %.5g, \"grid\": %d, \"support\": %d, \"shape\": %.4g, \"blocks\": %lld, "
                       "\"stored_blocks\": %lld, \"matrix_bytes\": %.4g, \"image_sum\": %s, \"transfers\": \"%s\", \"memory_gb\": %.4g, "
                       "\"real\": \"%s\", \"device\": \"%s\"}\n",
-                      n, phi, tolerance, setup, apply, realSpace, waveSpace, spread, gather,
+                      n, phi, tolerance, cutoffScale, setup, apply, realSpace, waveSpace, spread, gather,
                       std::max(0.0, waveSpace - spread - gather), error, c.xi, c.rCut, c.grid, c.support, c.shape,
                       c.blocks, c.storedBlocks, c.matrixBytes, c.imageSum ? "true" : "false", backendIsCuda ? transfers.c_str() : "portable", memoryGB > 0 ? memoryGB : freeBytes / 1e9, sizeof(real) == 8 ? "double" : "float",
                       system.deviceName().c_str());
