@@ -478,6 +478,11 @@ TEST(SpectralEwaldFTS, BadInputIsRejectedNamingTheValue) {
   SpectralEwaldFTS tooFine(fine);
   const std::string grid = messageOf([&] { tooFine.setConfiguration(particles, box, 1); });
   EXPECT_NE(grid.find("exceeds maxGrid = 1290"), std::string::npos) << grid;
+  // a pattern beyond the int indices: 10⁶ spheres at density 1/8 hold ~4200 partners each within r_c = 20
+  SpectralEwaldFTS::Parameters wide;
+  wide.rCut = 20, wide.maxMatrixBytes = 1e15;
+  const std::string blocks = messageOf([&] { SpectralEwaldFTS(wide).chooseParameters(Box::periodic(200), 1000000, 1); });
+  EXPECT_NE(blocks.find("more than maxMatrixBlocks = 2147483647 (int indices)"), std::string::npos) << blocks;
   SpectralEwaldFTS::Parameters big;
   big.rCut = 500;  // images up to 21 box lengths away
   SpectralEwaldFTS tooLong(big);

@@ -107,7 +107,7 @@ SK_INLINE void sortShortRow(int* values, int count) {
   }
 }
 
-// The `combine` of a smallest / largest value reduction.
+// The `combine` of a smallest / largest value or a sum reduction.
 struct Minimum {
   template <class T>
   SK_HD T operator()(T x, T y) const { return x < y ? x : y; }
@@ -115,6 +115,10 @@ struct Minimum {
 struct Maximum {
   template <class T>
   SK_HD T operator()(T x, T y) const { return x > y ? x : y; }
+};
+struct Plus {
+  template <class T>
+  SK_HD T operator()(T x, T y) const { return x + y; }
 };
 template <class T>
 void exclusiveScan(const T* in, T* out, int n, const Stream& stream = {}) {

@@ -1036,8 +1036,9 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
   // diagonal of them stored; plus the neighbour list at r_c + skin (capacity the longest row, ~1.2x
   // the mean, plus the list's 25% headroom: 1.5x the mean, 4 bytes per entry).
   auto perRowWithin = [&](double r) { return std::min(double(n), 1 + density * (4 * pi / 3) * r * r * r); };
+  auto patternBlocks = [&](double rc) { return double(n) * perRowWithin(rc); };
   auto matrixBytes = [&](double rc) {
-    const double entries = double(n) * perRowWithin(rc);
+    const double entries = patternBlocks(rc);
     const double list = imageSum(rc) ? 0.0 : 1.5 * double(n) * perRowWithin(rc + skin) * sizeof(int);
     const int storedEntries = imageSum(rc) ? denseBlockEntries : formBlockEntries;
     return realSpaceMatrixBytes(entries, 0.5 * (entries + n), p.pressure, storedEntries) + list;
@@ -1089,7 +1090,7 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
       Chosen trial = c;
       trial.rCut = rc, trial.xi = s / rc;
       const int M = gridFor(trial.xi);
-      if (M > maxGrid || matrixBytes(rc) > budgetAt(M)) continue;
+      if (M > maxGrid || patternBlocks(rc) > maxMatrixBlocks || matrixBytes(rc) > budgetAt(M)) continue;
       cost(rc, M, trial);
       if (!found || trial.costReal + trial.costWave < c.costReal + c.costWave) c = trial;
       found = true;
@@ -1108,6 +1109,9 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
   const int chosenGrid = gridFor(c.xi);
   require(chosenGrid <= maxGrid, "SpectralEwaldFTS: grid of ", chosenGrid, " points per axis for xi = ", c.xi,
           " exceeds maxGrid = ", maxGrid, " (M^3 nodes must fit the int index range): lower xi");
+  require(patternBlocks(c.rCut) <= maxMatrixBlocks, "SpectralEwaldFTS: the real-space matrix would hold about ",
+          patternBlocks(c.rCut), " blocks at r_c = ", c.rCut, " for ", n, " spheres, more than maxMatrixBlocks = ",
+          maxMatrixBlocks, " (int indices): raise xi or lower r_c");
   require(matrixBytes(c.rCut) <= budgetAt(chosenGrid), "SpectralEwaldFTS: the real-space matrix needs about ",
           matrixBytes(c.rCut), " bytes at r_c = ", c.rCut, " for ", n, " spheres, more than the budget of ",
           budgetAt(chosenGrid), " bytes (Parameters::maxMatrixBytes; default 80% of the available memory less the grid's ",
@@ -1190,6 +1194,10 @@ void SpectralEwaldFTS::setConfiguration(ParticleData& particles, const Box& box,
 }
 
 namespace {
+struct RowCount {  // the blocks of row i, in 64 bits
+  const int* count;
+  SK_HD long long operator()(int i) const { return count[i]; }
+};
 struct RowWithOverlap {  // i where row i has an overlapping partner, else `none`
   const int* overlap;
   int none;
@@ -1233,6 +1241,11 @@ void SpectralEwaldFTS::assembleRealSpace() {
             " overlap: distance ", nearest, " <= a_i + a_j = ", double(a[i]) + double(a[j]),
             " (the far-field grand mobility needs r > a_i + a_j)");
   }
+  // The pattern is indexed by int: its size is summed in 64 bits first (the estimate that chose r_c
+  // assumes the mean density; a denser configuration could hold more).
+  const long long blocks = algorithms::transformReduce(n, RowCount{rowCount_.data()}, 0LL, algorithms::Plus{}, stream);
+  require(blocks <= maxMatrixBlocks, "SpectralEwaldFTS: the real-space matrix holds ", blocks, " blocks at r_c = ",
+          chosen_.rCut, ", more than maxMatrixBlocks = ", maxMatrixBlocks, " (int indices): raise xi or lower r_c");
   algorithms::exclusiveScan(rowCount_.data(), rowStart_.data(), n + 1, stream);
   int total = 0;
   stream.synchronize();

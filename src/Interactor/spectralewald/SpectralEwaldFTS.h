@@ -215,6 +215,8 @@ class SpectralEwaldFTS : public GrandMobility {
   static constexpr int maxSupport = 31;
   // Largest grid M: the M³ nodes of one grid are indexed by int (1290³ < 2³¹ ≤ 1291³).
   static constexpr int maxGrid = 1290;
+  // Most blocks in the real-space matrix's pattern (they are indexed by int).
+  static constexpr long long maxMatrixBlocks = 2147483647;
   // Prefactor C of e∞,r ≈ C e^{-πP/2} at m = √(πP) (measured, hybrid, see the .cu).
   static constexpr double supportErrorPrefactor = 1e4;
   static constexpr double costReal = 1.0, costWave = 0.25;
