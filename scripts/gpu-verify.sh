@@ -35,9 +35,9 @@ fi
 # Every JSON line goes to one file per stage (the device tool returns at most 8 files). Each
 # benchmark has a time cap, so that one slow case cannot eat the whole device session.
 if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
-  # Caps sum to ~780 s (two device calls); ordered by what the open issues lack: #5 the SE table
+  # Caps sum to ~820 s (two device calls); ordered by what the open issues lack: #5 the SE table
   # from 1e3 (errors to 1e4) to 1e6, the large N one call per tolerance so that the 1e-4 rows at 1e6
-  # get their own cap, and the portable transfers for comparison; #7 SEASD and SEASD-nf to 3000
+  # get their own cap, the r_c trade at 1e5 and the portable transfers for comparison; #7 SEASD and SEASD-nf to 3000
   # with either transfers and from 1e4 (a few steps each), so a call cut short still brings the
   # first ones back. The other benchmarks (DP-FCM, PSE, lubrication, BD, pair forces) are the sweeps stage's.
   se=$build/examples/benchmark_se_fts
@@ -50,6 +50,9 @@ if [ "$stage" = all ] || [ "$stage" = benchmarks ]; then
         tee -a "$out/benchmarks.json"
     done
   fi
+  # the cost model's trade between real and wave space: r_c scaled from the automatic choice
+  [ -x "$se" ] && timeout 40 "$se" --min-n 100000 --max-n 100000 --phi 0.45 --tolerance 1e-3 --r-cut-scale 0.8,1.25,1.6 \
+    --reps 2 --max-reference-n 0 --log-level warning 2>>"$out/benchmarks.err" | tee -a "$out/benchmarks.json"
   # the warp-per-particle transfers against the portable ones (SpectralEwaldFTS::Parameters::warpTransfers)
   [ -x "$se" ] && timeout 60 "$se" --max-n 100000 --phi 0.45 --tolerance 1e-3 --reps 3 --max-reference-n 0 \
     --transfers portable --log-level warning 2>>"$out/benchmarks.err" | tee -a "$out/benchmarks.json"
