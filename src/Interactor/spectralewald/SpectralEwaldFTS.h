@@ -324,7 +324,7 @@ class SpectralEwaldFTS : public GrandMobility {
   DeviceBuffer<int> blockRow_;         // the row of each block (the per-block assembly)
   DeviceBuffer<int> storedStart_;      // the first stored block of each row (N + 1)
   DeviceBuffer<int> blockIndex_;       // the stored block of each block (its transpose's for column < row)
-  DeviceBuffer<real> blocks_;          // 121 per stored block
+  DeviceBuffer<real> blocks_;          // per stored block 18 (scalar forms) or 121 (dense, image path)
   int rowSlices_ = 1;                  // the SpMV's slices per block row (see assembleRealSpace)
   DeviceBuffer<real> slicePartials_;   // the SpMV's 11 partial sums per (row, slice)
   DeviceBuffer<real> pressureBlocks_;  // pressure option: 17 per block of the pattern
