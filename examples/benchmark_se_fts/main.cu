@@ -87,7 +87,8 @@ int main(int argc, char** argv) {
   const std::vector<double> phis = system.option("--phi", std::vector<double>{0.1, 0.45});
   const std::vector<double> tolerances = system.option("--tolerance", std::vector<double>{1e-3, 1e-4});
   const std::vector<double> cutoffScales = system.option("--r-cut-scale", std::vector<double>{1});
-  for (double c : cutoffScales) require(c > 0, "benchmark_se_fts: --r-cut-scale must be positive, got ", c);
+  for (double c : cutoffScales)
+    require(std::isfinite(c) && c > 0, "benchmark_se_fts: --r-cut-scale must be positive and finite, got ", c);
   std::vector<std::pair<double, double>> cases;  // (tolerance, r_c scale)
   for (double tolerance : tolerances)
     for (double c : cutoffScales) cases.emplace_back(tolerance, c);

@@ -384,9 +384,9 @@ struct WaveMultiply {
 static_assert(sizeof(grandmobility::PairScalarsFTS<double>) == 15 * sizeof(double) &&
                   sizeof(grandmobility::PairScalarsFTS<real>) == 15 * sizeof(real),
               "PairScalarsFTS holds its 15 scalars contiguously");
-SK_INLINE void storeFormBlock(const grandmobility::PairScalarsFTS<double>& s, const double d[3], real* out) {
+SK_INLINE void storeFormBlock(const grandmobility::PairScalarsFTS<double>& s, double scale, const double d[3], real* out) {
   const double* v = &s.xa;
-  for (int k = 0; k < 15; ++k) out[k] = real(v[k]);
+  for (int k = 0; k < 15; ++k) out[k] = real(scale * v[k]);
   for (int c = 0; c < 3; ++c) out[15 + c] = real(d[c]);
 }
 SK_INLINE void loadFormBlock(const real* in, grandmobility::PairScalarsFTS<real>& s, real d[3]) {
@@ -423,16 +423,15 @@ struct RealSpaceGeometry {
     if (j == i) {
       const grandmobility::PairBlocksFTS<double> b = grandmobility::ewaldRealSpaceSelfBlocksFTS<double>(ai, xi, eta);
       s.ya = b.uf[0][0], s.yc = b.wt[0][0], s.zm = b.es[0][0];
-    } else {
-      double r[3];
-      pair(i, j, r);
-      const double distance = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), scale = 1 / (8 * pi * eta);
-      s = grandmobility::ewaldRealSpacePairScalarsFTS<double>(distance, ai, radius[j], xi);
-      double* v = &s.xa;
-      for (int k = 0; k < 15; ++k) v[k] *= scale;
-      for (int c = 0; c < 3; ++c) d[c] = -r[c] / distance;
+      storeFormBlock(s, 1, d, out);
+      return;
     }
-    storeFormBlock(s, d, out);
+    double r[3];
+    pair(i, j, r);
+    const double distance = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    for (int c = 0; c < 3; ++c) d[c] = -r[c] / distance;
+    s = grandmobility::ewaldRealSpacePairScalarsFTS<double>(distance, ai, radius[j], xi);
+    storeFormBlock(s, 1 / (8 * pi * eta), d, out);
   }
   // The (i, j) pressure block of 𝔐^R, in double.
   SK_HD grandmobility::PairBlocksPressure<double> pressure(int i, int j, double xi, double eta) const {
@@ -1247,9 +1246,7 @@ void SpectralEwaldFTS::assembleRealSpace() {
   require(blocks <= maxMatrixBlocks, "SpectralEwaldFTS: the real-space matrix holds ", blocks, " blocks at r_c = ",
           chosen_.rCut, ", more than maxMatrixBlocks = ", maxMatrixBlocks, " (int indices): raise xi or lower r_c");
   algorithms::exclusiveScan(rowCount_.data(), rowStart_.data(), n + 1, stream);
-  int total = 0;
-  stream.synchronize();
-  memory::copyToHost(&total, rowStart_.data() + n, sizeof(int));
+  const int total = int(blocks);  // = rowStart[n]
   chosen_.blocks = total;
   reserveEntries(column_, std::size_t(total));
   reserveEntries(blockRow_, std::size_t(total));
