@@ -35,6 +35,7 @@ namespace {
 // 15 scalars of PairScalarsFTS, times 1/8πη, and d, the block pairBlocksFromScalars(s, d)).
 constexpr int denseBlockEntries = 121;
 constexpr int formBlockEntries = 18;
+constexpr int storedBlockEntries(bool imageSum) { return imageSum ? denseBlockEntries : formBlockEntries; }
 constexpr int pressureBlockEntries = 17;  // up(3), ep(5), pf(3), ps(5), pp (see the header)
 
 // The real-space matrix's arrays: allocated to their need at first, and when a later
@@ -415,7 +416,7 @@ struct RealSpaceGeometry {
   // The (i, j) FTS block of 𝔐^R in scalar forms (one image): the 15 scalars of
   // ewaldRealSpacePairScalarsFTS over 8πη and d = -r̂, the block ewaldRealSpacePairBlocksFTS builds
   // from them; the diagonal (ewaldRealSpaceSelfBlocksFTS, isotropic) as ya, yc, zm with d = 0.
-  static constexpr int storedEntries = formBlockEntries;
+  static constexpr int storedEntries = storedBlockEntries(false);
   SK_HD void storeFTS(int i, int j, double xi, double eta, real* out) const {
     const double ai = radius[i];
     grandmobility::PairScalarsFTS<double> s = {};
@@ -662,7 +663,7 @@ struct ImageGeometry {
   // The (i, j) blocks of 𝔐^R: the sum over the images within r_c of the pair blocks, plus on the
   // diagonal the self blocks and the sphere's own images n ≠ 0; accumulated in double. The FTS
   // block is stored dense (a sum over images has no single d).
-  static constexpr int storedEntries = denseBlockEntries;
+  static constexpr int storedEntries = storedBlockEntries(true);
   template <class Visit>
   SK_HD void forEachImageWithin(int i, int j, Visit&& visit) const {
     double t[3];
@@ -1039,8 +1040,7 @@ SpectralEwaldFTS::Chosen SpectralEwaldFTS::chooseParameters(const Box& box, int 
   auto matrixBytes = [&](double rc) {
     const double entries = patternBlocks(rc);
     const double list = imageSum(rc) ? 0.0 : 1.5 * double(n) * perRowWithin(rc + skin) * sizeof(int);
-    const int storedEntries = imageSum(rc) ? denseBlockEntries : formBlockEntries;
-    return realSpaceMatrixBytes(entries, 0.5 * (entries + n), p.pressure, storedEntries) + list;
+    return realSpaceMatrixBytes(entries, 0.5 * (entries + n), p.pressure, storedBlockEntries(imageSum(rc))) + list;
   };
   // The matrix and grids this object already holds (a new choice after N or the box changed) are
   // reused, so their bytes count as available (chosen_.matrixBytes: the last assembly's, else 0).
@@ -1264,8 +1264,7 @@ void SpectralEwaldFTS::assembleRealSpace() {
   stream.synchronize();
   memory::copyToHost(&stored, storedStart_.data() + n, sizeof(int));
   chosen_.storedBlocks = stored;
-  const int storedEntries = chosen_.imageSum ? denseBlockEntries : formBlockEntries;
-  reserveEntries(blocks_, std::size_t(stored) * storedEntries);
+  reserveEntries(blocks_, std::size_t(stored) * storedBlockEntries(chosen_.imageSum));
   // The SpMV's slices per block row: on the GPU enough work items to fill it, dense (row, slice,
   // component) items ~2^18 threads with slices of at least 8 blocks, scalar-form (row, slice) warps
   // ~2^14 with at least 64 blocks (two per lane); on the CPU whole rows keep the threads busy.

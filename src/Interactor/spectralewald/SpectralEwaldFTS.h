@@ -121,8 +121,9 @@
 // them stored: in float 48 bytes per pattern block on the neighbour-list path (three 4-byte indices
 // and half of 18 reals), 254 on the image path (121 reals), plus ~6 bytes per block of neighbour
 // list. At φ = 0.45, ε = 1e-3 and the cost model's r_c (13.1 at N = 10⁴, λ = 2, y₂ = 0.5) that is
-// 0.28 GB for N = 10⁴ (5.7·10⁶ blocks; measured on the CPU). Dense blocks on that path had needed 61
-// GB at N = 10⁶, φ = 0.45, ε = 1e-4 at r_c's floor: more than an H100 holds.
+// 0.28 GB for N = 10⁴ (5.7·10⁶ blocks; measured on the CPU). At N = 10⁶, φ = 0.45, ε = 1e-4 the
+// cost model's r_c = 13.4 takes 29.5 GB (measured on an H100); dense blocks on that path had needed
+// 61 GB even at r_c's floor: more than an H100 holds.
 // The automatic r_c is therefore the cheapest candidate whose estimated matrix fits
 // Parameters::maxMatrixBytes (default: 80% of the memory available at the choice — free, plus the
 // matrix and grids this object already holds, which a new choice reuses — less the estimated
